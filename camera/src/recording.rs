@@ -1,0 +1,553 @@
+//! Recordings on disk: a TUM-RGB-D-style folder plus a sidecar.
+//!
+//! ```text
+//! DIR/
+//!   vts-recording.json   sidecar: profile, size, rate, intrinsics, radial/z, encoding
+//!   depth.txt            TUM index: "# timestamp filename", then "0.033333 depth/0.033333.png"
+//!   depth/<t>.png        one PNG per frame: 16-bit grey for `unit16`, 8-bit grey for `codes8`
+//! ```
+//!
+//! Timestamps are seconds from the start of the stream, written with 6 decimals. The
+//! [`RecordingWriter`] writes into a hidden staging folder beside `DIR` and renames it to
+//! `DIR` only in [`RecordingWriter::finish`], so a crash never leaves a folder that looks
+//! complete; an existing `DIR` is replaced only then. Other writers (ground truth, say) may
+//! add their own files to [`RecordingWriter::staging_dir`] before it is finished.
+
+use std::fs;
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use image::ImageEncoder;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    CameraError, DepthEncoding, DepthFrame, DepthKind, DepthSamples, DepthSource, Intrinsics,
+    SourceError,
+};
+
+/// The sidecar's file name.
+pub const SIDECAR: &str = "vts-recording.json";
+/// The TUM-style frame index's file name.
+pub const INDEX: &str = "depth.txt";
+
+/// What the sidecar records about the stream.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordingMeta {
+    /// Format tag, always `vts-recording`.
+    pub format: String,
+    /// Format version, currently 1.
+    pub version: u32,
+    /// The sensor profile's name.
+    pub profile: String,
+    /// Frame width, pixels.
+    pub width: u32,
+    /// Frame height, pixels.
+    pub height: u32,
+    /// Nominal frame rate, frames per second.
+    pub fps: f32,
+    /// Intrinsics at this resolution.
+    pub intrinsics: Intrinsics,
+    /// Radial distance or z.
+    pub kind: DepthKind,
+    /// How the PNG samples map to metres.
+    pub encoding: DepthEncoding,
+    /// Number of frames in the index.
+    pub frame_count: usize,
+}
+
+impl RecordingMeta {
+    /// A sidecar for a stream of `width × height` frames (frame count filled in by the writer).
+    pub fn new(
+        profile: &str,
+        width: u32,
+        height: u32,
+        fps: f32,
+        intrinsics: Intrinsics,
+        kind: DepthKind,
+        encoding: DepthEncoding,
+    ) -> Self {
+        Self {
+            format: "vts-recording".into(),
+            version: 1,
+            profile: profile.into(),
+            width,
+            height,
+            fps,
+            intrinsics,
+            kind,
+            encoding,
+            frame_count: 0,
+        }
+    }
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> CameraError + '_ {
+    move |source| CameraError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The file name of a frame taken at `timestamp_s`.
+pub fn frame_file_name(timestamp_s: f64) -> String {
+    format!("{timestamp_s:.6}.png")
+}
+
+/// Writes an 8-bit or 16-bit grey PNG whole: to `path` + `.tmp`, then renamed.
+pub fn write_png_gray(path: &Path, width: u32, height: u32, samples: &DepthSamples) -> Result<(), CameraError> {
+    let tmp = path.with_extension("png.tmp");
+    let file = fs::File::create(&tmp).map_err(io_err(&tmp))?;
+    let mut w = BufWriter::new(file);
+    let encoder = image::codecs::png::PngEncoder::new(&mut w);
+    let result = match samples {
+        DepthSamples::Codes8(v) => encoder.write_image(v, width, height, image::ExtendedColorType::L8),
+        DepthSamples::Unit16(v) => {
+            let bytes: Vec<u8> = v.iter().flat_map(|s| s.to_ne_bytes()).collect();
+            encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16)
+        }
+    };
+    result.map_err(|e| CameraError::Png {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    w.flush().map_err(io_err(&tmp))?;
+    drop(w);
+    fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// Reads a grey PNG (8-bit or 16-bit) and checks its size against `expected` when given.
+pub fn read_png_gray(path: &Path, expected: Option<(u32, u32)>) -> Result<(u32, u32, DepthSamples), CameraError> {
+    let file = fs::File::open(path).map_err(io_err(path))?;
+    let png_err = |e: image::ImageError| CameraError::Png {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let decoder = image::codecs::png::PngDecoder::new(BufReader::new(file)).map_err(png_err)?;
+    let img = image::DynamicImage::from_decoder(decoder).map_err(png_err)?;
+    let (w, h) = (img.width(), img.height());
+    if let Some((ew, eh)) = expected {
+        if (w, h) != (ew, eh) {
+            return Err(CameraError::FrameSize {
+                context: path.display().to_string(),
+                found_width: w,
+                found_height: h,
+                expected_width: ew,
+                expected_height: eh,
+            });
+        }
+    }
+    let samples = match img {
+        image::DynamicImage::ImageLuma8(b) => DepthSamples::Codes8(b.into_raw()),
+        image::DynamicImage::ImageLuma16(b) => DepthSamples::Unit16(b.into_raw()),
+        other => {
+            return Err(CameraError::PixelFormat {
+                path: path.to_path_buf(),
+                found: format!("{:?}", other.color()),
+                expected: "L8 or L16 grey",
+            })
+        }
+    };
+    Ok((w, h, samples))
+}
+
+/// Writes a recording atomically (see the module docs).
+#[derive(Debug)]
+pub struct RecordingWriter {
+    final_dir: PathBuf,
+    staging: PathBuf,
+    meta: RecordingMeta,
+    index: Vec<(f64, String)>,
+    finished: bool,
+}
+
+impl RecordingWriter {
+    /// Starts a recording that will appear at `dir` when finished.
+    pub fn create(dir: &Path, meta: RecordingMeta) -> Result<Self, CameraError> {
+        meta.encoding.validate()?;
+        let name = dir
+            .file_name()
+            .ok_or_else(|| CameraError::Invalid {
+                what: "recording folder",
+                message: format!("{}: expected a folder path with a final name", dir.display()),
+            })?
+            .to_string_lossy()
+            .into_owned();
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        fs::create_dir_all(&parent).map_err(io_err(&parent))?;
+        let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if staging.exists() {
+            fs::remove_dir_all(&staging).map_err(io_err(&staging))?;
+        }
+        let depth = staging.join("depth");
+        fs::create_dir_all(&depth).map_err(io_err(&depth))?;
+        Ok(Self {
+            final_dir: dir.to_path_buf(),
+            staging,
+            meta,
+            index: Vec::new(),
+            finished: false,
+        })
+    }
+
+    /// The folder being written; extra files put here land with the recording.
+    pub fn staging_dir(&self) -> &Path {
+        &self.staging
+    }
+
+    /// Appends a frame; it must match the sidecar's size and encoding.
+    pub fn write(&mut self, frame: &DepthFrame) -> Result<(), CameraError> {
+        let m = &self.meta;
+        if (frame.width(), frame.height()) != (m.width, m.height) {
+            return Err(CameraError::FrameSize {
+                context: format!("RecordingWriter {} frame {}", self.final_dir.display(), frame.sequence),
+                found_width: frame.width(),
+                found_height: frame.height(),
+                expected_width: m.width,
+                expected_height: m.height,
+            });
+        }
+        if frame.encoding() != m.encoding || frame.kind() != m.kind {
+            return Err(CameraError::Samples {
+                context: format!("RecordingWriter {} frame {}", self.final_dir.display(), frame.sequence),
+                message: format!(
+                    "frame is {:?} {:?}; the recording is {:?} {:?}",
+                    frame.encoding(),
+                    frame.kind(),
+                    m.encoding,
+                    m.kind
+                ),
+            });
+        }
+        let rel = format!("depth/{}", frame_file_name(frame.timestamp_s));
+        write_png_gray(&self.staging.join(&rel), m.width, m.height, frame.samples())?;
+        self.index.push((frame.timestamp_s, rel));
+        Ok(())
+    }
+
+    /// Writes the index and the sidecar, then moves the folder into place (replacing an
+    /// existing recording at that path). Returns the final path.
+    pub fn finish(mut self) -> Result<PathBuf, CameraError> {
+        let index_path = self.staging.join(INDEX);
+        let mut text = String::from("# depth maps\n# written by vts\n# timestamp filename\n");
+        for (t, rel) in &self.index {
+            text.push_str(&format!("{t:.6} {rel}\n"));
+        }
+        fs::write(&index_path, text).map_err(io_err(&index_path))?;
+        self.meta.frame_count = self.index.len();
+        let sidecar = self.staging.join(SIDECAR);
+        let json = serde_json::to_string_pretty(&self.meta).map_err(|e| CameraError::Parse {
+            path: sidecar.clone(),
+            line: 0,
+            message: e.to_string(),
+        })?;
+        fs::write(&sidecar, json).map_err(io_err(&sidecar))?;
+        replace_dir(&self.staging, &self.final_dir)?;
+        self.finished = true;
+        Ok(self.final_dir.clone())
+    }
+}
+
+impl Drop for RecordingWriter {
+    fn drop(&mut self) {
+        if !self.finished {
+            // An abandoned recording leaves nothing behind.
+            let _ = fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+/// Moves `staging` to `target`, replacing a previous `target` only once the new one is whole.
+pub fn replace_dir(staging: &Path, target: &Path) -> Result<(), CameraError> {
+    if target.exists() {
+        let old = target.with_file_name(format!(
+            ".{}.old-{}",
+            target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+            std::process::id()
+        ));
+        fs::rename(target, &old).map_err(io_err(target))?;
+        fs::rename(staging, target).map_err(io_err(target))?;
+        fs::remove_dir_all(&old).map_err(io_err(&old))?;
+    } else {
+        fs::rename(staging, target).map_err(io_err(target))?;
+    }
+    Ok(())
+}
+
+/// A recording opened for reading.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    dir: PathBuf,
+    meta: RecordingMeta,
+    index: Vec<(f64, PathBuf)>,
+}
+
+impl Recording {
+    /// Opens `dir`: reads and checks the sidecar and the index (the frames are read lazily).
+    pub fn open(dir: &Path) -> Result<Self, CameraError> {
+        let sidecar = dir.join(SIDECAR);
+        if !sidecar.is_file() {
+            return Err(CameraError::MissingSidecar { path: sidecar });
+        }
+        let text = fs::read_to_string(&sidecar).map_err(io_err(&sidecar))?;
+        let meta: RecordingMeta = serde_json::from_str(&text).map_err(|e| CameraError::Parse {
+            path: sidecar.clone(),
+            line: e.line(),
+            message: e.to_string(),
+        })?;
+        if meta.format != "vts-recording" || meta.version != 1 {
+            return Err(CameraError::Parse {
+                path: sidecar,
+                line: 0,
+                message: format!(
+                    "format `{}` version {}; expected `vts-recording` version 1",
+                    meta.format, meta.version
+                ),
+            });
+        }
+        meta.encoding.validate()?;
+        let index_path = dir.join(INDEX);
+        let file = fs::File::open(&index_path).map_err(io_err(&index_path))?;
+        let mut index = Vec::new();
+        for (n, line) in BufReader::new(file).lines().enumerate() {
+            let line = line.map_err(io_err(&index_path))?;
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let parse_err = |message: String| CameraError::Parse {
+                path: index_path.clone(),
+                line: n + 1,
+                message,
+            };
+            let mut parts = line.split_whitespace();
+            let (Some(t), Some(rel), None) = (parts.next(), parts.next(), parts.next()) else {
+                return Err(parse_err(format!("`{line}`; expected `timestamp filename`")));
+            };
+            let t: f64 = t
+                .parse()
+                .map_err(|_| parse_err(format!("timestamp `{t}`; expected seconds as a number")))?;
+            index.push((t, dir.join(rel)));
+        }
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            meta,
+            index,
+        })
+    }
+
+    /// The sidecar.
+    pub fn meta(&self) -> &RecordingMeta {
+        &self.meta
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Number of frames in the index.
+    pub fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    /// True when the index lists no frame.
+    pub fn is_empty(&self) -> bool {
+        self.index.is_empty()
+    }
+
+    /// Reads frame `i` (0-based) and checks its size and pixel format against the sidecar.
+    pub fn frame(&self, i: usize) -> Result<DepthFrame, CameraError> {
+        let (t, path) = self.index.get(i).ok_or_else(|| CameraError::Invalid {
+            what: "frame index",
+            message: format!("{i} in {}; expected < {}", self.dir.display(), self.index.len()),
+        })?;
+        let m = &self.meta;
+        let (w, h, samples) = read_png_gray(path, Some((m.width, m.height)))?;
+        let expected = match m.encoding {
+            DepthEncoding::Codes8 { .. } => "L8 (8-bit grey codes)",
+            DepthEncoding::Unit16 { .. } => "L16 (16-bit grey)",
+        };
+        let ok = matches!(
+            (&m.encoding, &samples),
+            (DepthEncoding::Codes8 { .. }, DepthSamples::Codes8(_))
+                | (DepthEncoding::Unit16 { .. }, DepthSamples::Unit16(_))
+        );
+        if !ok {
+            return Err(CameraError::PixelFormat {
+                path: path.clone(),
+                found: match samples {
+                    DepthSamples::Codes8(_) => "L8".into(),
+                    DepthSamples::Unit16(_) => "L16".into(),
+                },
+                expected,
+            });
+        }
+        let mut frame = DepthFrame::from_samples(w, h, m.encoding, m.kind, samples)?;
+        frame.sequence = i as u64;
+        frame.timestamp_s = *t;
+        Ok(frame)
+    }
+
+    /// A [`DepthSource`] that replays the frames in order.
+    pub fn source(self) -> RecordingSource {
+        RecordingSource { rec: self, next: 0 }
+    }
+}
+
+/// Replays a [`Recording`] as a [`DepthSource`], as fast as it is read.
+#[derive(Debug)]
+pub struct RecordingSource {
+    rec: Recording,
+    next: usize,
+}
+
+impl DepthSource for RecordingSource {
+    fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {
+        if self.next >= self.rec.len() {
+            return Ok(None);
+        }
+        let f = self.rec.frame(self.next)?;
+        self.next += 1;
+        Ok(Some(f))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{DepthWindow, SensorProfile};
+
+    fn meta_for(p: &SensorProfile) -> RecordingMeta {
+        RecordingMeta::new(&p.name, p.width, p.height, p.fps, p.intrinsics, p.kind, p.encoding)
+    }
+
+    fn frame_for(p: &SensorProfile, seq: u64) -> DepthFrame {
+        let mut f = DepthFrame::new_invalid(p.width, p.height, p.encoding, p.kind).expect("frame");
+        let n = (p.width * p.height) as usize;
+        match f.samples_mut() {
+            DepthSamples::Codes8(v) => v.iter_mut().enumerate().for_each(|(i, s)| *s = ((i as u64 * 7 + seq) % 256) as u8),
+            DepthSamples::Unit16(v) => v.iter_mut().enumerate().for_each(|(i, s)| *s = ((i as u64 * 977 + seq * 13) % 65536) as u16),
+        }
+        assert_eq!(f.valid_count() <= n, true);
+        f.sequence = seq;
+        f.timestamp_s = seq as f64 / p.fps as f64;
+        f
+    }
+
+    #[test]
+    fn recordings_round_trip_for_both_encodings() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        for p in [SensorProfile::zcam(), SensorProfile::kinect_v2()] {
+            let dir = tmp.path().join(&p.name);
+            let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+            let frames: Vec<_> = (0..3).map(|s| frame_for(&p, s)).collect();
+            for f in &frames {
+                w.write(f).expect("write");
+            }
+            assert!(!dir.exists(), "the folder appears only when finished");
+            w.finish().expect("finish");
+            let rec = Recording::open(&dir).expect("open");
+            assert_eq!(rec.len(), 3);
+            assert_eq!(rec.meta().frame_count, 3);
+            let mut src = rec.source();
+            for f in &frames {
+                let mut g = src.next_frame().expect("read").expect("frame");
+                // The index keeps microseconds, as TUM's does.
+                assert!((g.timestamp_s - f.timestamp_s).abs() < 1e-6);
+                g.timestamp_s = f.timestamp_s;
+                assert!(&g == f, "frame {} differs after the round trip", f.sequence);
+            }
+            assert!(src.next_frame().expect("end").is_none());
+        }
+    }
+
+    #[test]
+    fn an_abandoned_writer_leaves_nothing() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let p = SensorProfile::zcam();
+        let dir = tmp.path().join("rec");
+        {
+            let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+            w.write(&frame_for(&p, 0)).expect("write");
+        }
+        assert_eq!(fs::read_dir(tmp.path()).expect("ls").count(), 0);
+    }
+
+    #[test]
+    fn finishing_replaces_an_old_recording() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let p = SensorProfile::zcam();
+        let dir = tmp.path().join("rec");
+        for n in [3u64, 1] {
+            let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+            for s in 0..n {
+                w.write(&frame_for(&p, s)).expect("write");
+            }
+            w.finish().expect("finish");
+        }
+        assert_eq!(Recording::open(&dir).expect("open").len(), 1);
+        assert_eq!(fs::read_dir(tmp.path()).expect("ls").count(), 1);
+    }
+
+    fn one_frame_recording(tmp: &Path) -> (PathBuf, PathBuf) {
+        let p = SensorProfile::zcam();
+        let dir = tmp.join("rec");
+        let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+        w.write(&frame_for(&p, 0)).expect("write");
+        w.finish().expect("finish");
+        let png = dir.join("depth").join(frame_file_name(0.0));
+        (dir, png)
+    }
+
+    #[test]
+    fn a_truncated_png_names_the_file() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let (dir, png) = one_frame_recording(tmp.path());
+        let bytes = fs::read(&png).expect("read");
+        fs::write(&png, &bytes[..bytes.len() / 2]).expect("truncate");
+        let err = Recording::open(&dir).expect("open").frame(0).expect_err("corrupt");
+        assert!(matches!(err, CameraError::Png { .. }), "{err:?}");
+        assert!(err.to_string().contains("0.000000.png"), "{err}");
+        fs::write(&png, b"not a png at all").expect("garbage");
+        let err = Recording::open(&dir).expect("open").frame(0).expect_err("corrupt");
+        assert!(err.to_string().contains("0.000000.png"), "{err}");
+    }
+
+    #[test]
+    fn a_frame_of_the_wrong_size_names_the_file_and_both_sizes() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let (dir, png) = one_frame_recording(tmp.path());
+        write_png_gray(&png, 10, 5, &DepthSamples::Codes8(vec![1; 50])).expect("write");
+        let err = Recording::open(&dir).expect("open").frame(0).expect_err("size");
+        let msg = err.to_string();
+        assert!(matches!(err, CameraError::FrameSize { .. }));
+        assert!(msg.contains("0.000000.png") && msg.contains("10x5") && msg.contains("320x240"), "{msg}");
+    }
+
+    #[test]
+    fn a_frame_of_the_wrong_bit_depth_is_an_error() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let (dir, png) = one_frame_recording(tmp.path());
+        write_png_gray(&png, 320, 240, &DepthSamples::Unit16(vec![1; 320 * 240])).expect("write");
+        let err = Recording::open(&dir).expect("open").frame(0).expect_err("format");
+        assert!(matches!(err, CameraError::PixelFormat { .. }), "{err:?}");
+    }
+
+    #[test]
+    fn a_missing_sidecar_or_bad_index_is_an_error() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let (dir, _) = one_frame_recording(tmp.path());
+        fs::write(dir.join(INDEX), "# x\n0.1 depth/a.png extra\n").expect("index");
+        let err = Recording::open(&dir).expect_err("index");
+        assert!(err.to_string().contains("depth.txt:2"), "{err}");
+        fs::remove_file(dir.join(SIDECAR)).expect("rm");
+        let err = Recording::open(&dir).expect_err("sidecar");
+        assert!(matches!(err, CameraError::MissingSidecar { .. }));
+        assert!(err.to_string().contains(SIDECAR), "{err}");
+        let _ = DepthWindow::new(0.7, 3.0);
+    }
+}
