@@ -1,1 +1,44 @@
-pub fn x(){}
+//! # vts-sim: the virtual time-of-flight camera
+//!
+//! Builds a scene (a [room](room), [people](actor) made of rigid mesh segments under a
+//! [skeleton](skeleton) with [two-bone IK](ik), [props](props) simulated with rapier3d),
+//! animates it from [motion scripts](script), casts one ray per sensor sample with obvhs
+//! ([raycast]), turns the hits into samples with a [sensor model](sensor) and reports each
+//! [`vts_camera::DepthFrame`] with its [ground truth](truth).
+//!
+//! The world frame is the camera frame (x right, y down, z forward, metres; the floor is
+//! the plane y = camera height). The simulator knows nothing of the tracker.
+#![deny(missing_docs)]
+
+pub mod actor;
+pub mod body;
+pub mod hand;
+pub mod ik;
+pub mod mesh;
+pub mod objects;
+pub mod props;
+pub mod raycast;
+pub mod room;
+pub mod scene;
+pub mod script;
+pub mod sensor;
+pub mod simulator;
+pub mod skeleton;
+pub mod truth;
+
+pub use body::{BodyParams, Effector, Side};
+pub use objects::{Label, Material};
+pub use scene::{Scene, SceneSpec};
+pub use simulator::{SimConfig, SimSource, Simulator};
+pub use truth::{HandTruth, TouchPlane, Truth};
+
+/// What can go wrong building or running a simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A parameter is out of range; the message names it, its value and what was expected.
+    #[error("{0}")]
+    Invalid(String),
+    /// The camera contract rejected something (a profile, a frame).
+    #[error(transparent)]
+    Camera(#[from] vts_camera::CameraError),
+}

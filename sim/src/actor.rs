@@ -1,0 +1,218 @@
+//! People in the scene: where they stand, how they sway or walk, and their scripted hands.
+//!
+//! Positions are on the floor in the camera frame: `position_m = [x, z]`. `yaw_deg = 0`
+//! faces the camera; positive turns the person to their left.
+
+use glam::{Affine3A, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::body::{hand_rotation, BodyModel, BodyParams, Effector, Side};
+use crate::hand::{HandPose, HandShape};
+use crate::script::{tracks_from_gestures, Facing, Gesture, HandTrack};
+use crate::SimError;
+
+/// A straight walk across the room.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkSpec {
+    /// Floor point `[x, z]` walked to, m (from `position_m`).
+    pub to_m: [f32; 2],
+    /// When the walk starts, s.
+    #[serde(default)]
+    pub start_s: f32,
+    /// Walking speed, m/s.
+    #[serde(default = "walk_speed")]
+    pub speed_mps: f32,
+}
+
+fn walk_speed() -> f32 {
+    1.2
+}
+
+/// One person.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActorSpec {
+    /// Body sizes.
+    #[serde(default)]
+    pub body: BodyParams,
+    /// Floor position `[x, z]` of the pelvis, m.
+    pub position_m: [f32; 2],
+    /// Heading, degrees (0 faces the camera).
+    #[serde(default)]
+    pub yaw_deg: f32,
+    /// Amplitude of the idle body sway, m (0 for none).
+    #[serde(default = "sway")]
+    pub sway_m: f32,
+    /// Optional walk.
+    #[serde(default)]
+    pub walk: Option<WalkSpec>,
+    /// The hands' gestures.
+    #[serde(default)]
+    pub gestures: Vec<Gesture>,
+}
+
+fn sway() -> f32 {
+    0.01
+}
+
+/// Body-to-camera rotation for a person facing the camera (body X → x, Y → −y, Z → −z).
+fn facing_camera() -> Quat {
+    Quat::from_rotation_x(std::f32::consts::PI)
+}
+
+/// A posed person: model, tracks, and this frame's joint frames.
+#[derive(Debug, Clone)]
+pub struct Actor {
+    /// The spec it came from.
+    pub spec: ActorSpec,
+    /// Skeleton and segments.
+    pub model: BodyModel,
+    tracks: [HandTrack; 2],
+    /// This frame's local joint rotations.
+    pub local: Vec<Quat>,
+    /// This frame's joint frames in the camera frame.
+    pub world: Vec<Affine3A>,
+    rest_effectors: [[Vec3; 2]; 2],
+    floor_y: f32,
+    /// Whether each hand's target was reachable this frame.
+    pub reached: [bool; 2],
+}
+
+impl Actor {
+    /// Builds the person; `floor_y` is the floor's y in the camera frame.
+    pub fn new(spec: ActorSpec, detail: f32, floor_y: f32) -> Result<Self, SimError> {
+        if !spec.position_m.iter().all(|c| c.is_finite()) || spec.position_m[1] <= 0.2 {
+            return Err(SimError::Invalid(format!(
+                "person position_m {:?}; expected [x, z] with z > 0.2 m (in front of the camera)",
+                spec.position_m
+            )));
+        }
+        if !(0.0..=0.2).contains(&spec.sway_m) {
+            return Err(SimError::Invalid(format!("person sway_m {}; expected 0 to 0.2", spec.sway_m)));
+        }
+        if let Some(w) = &spec.walk {
+            if !(w.speed_mps.is_finite() && w.speed_mps > 0.05 && w.speed_mps < 4.0) {
+                return Err(SimError::Invalid(format!("walk speed_mps {}; expected 0.05 to 4", w.speed_mps)));
+            }
+            if w.to_m[1] <= 0.2 || !(w.start_s >= 0.0) {
+                return Err(SimError::Invalid(format!("walk to_m {:?} start_s {}; expected z > 0.2, start >= 0", w.to_m, w.start_s)));
+            }
+        }
+        let model = BodyModel::new(spec.body, detail)?;
+        let tracks = tracks_from_gestures(&spec.gestures)?;
+        let n = model.skeleton.len();
+        let mut local = model.rest_pose();
+        let mut world = vec![Affine3A::IDENTITY; n];
+        let open = HandPose::from_shape(HandShape::Open);
+        for side in Side::BOTH {
+            model.set_hand(&mut local, side, &open);
+        }
+        model.skeleton.forward(Affine3A::IDENTITY, &local, &mut world);
+        let mut rest_effectors = [[Vec3::ZERO; 2]; 2];
+        for side in Side::BOTH {
+            rest_effectors[side.index()] = [model.palm_world(&world, side), model.index_tip_world(&world, side)];
+        }
+        Ok(Self { spec, model, tracks, local, world, rest_effectors, floor_y, reached: [true; 2] })
+    }
+
+    /// Root (pelvis) frame at time `t`: position, heading, sway, walk.
+    pub fn root_at(&self, t: f32) -> Affine3A {
+        let s = &self.spec;
+        let (mut x, mut z) = (s.position_m[0], s.position_m[1]);
+        let mut yaw = s.yaw_deg.to_radians();
+        if let Some(w) = &s.walk {
+            let d = Vec3::new(w.to_m[0] - x, 0.0, w.to_m[1] - z);
+            let len = d.length();
+            if len > 1e-4 {
+                let walked = ((t - w.start_s) * w.speed_mps).clamp(0.0, len);
+                let dir = d / len;
+                x += dir.x * walked;
+                z += dir.z * walked;
+                // Face the way of walking: body forward (sin yaw, 0, −cos yaw) = dir.
+                yaw = dir.x.atan2(-dir.z);
+            }
+        }
+        // Idle sway: two slow incommensurate sines, so it never repeats exactly.
+        let sx = s.sway_m * (0.7 * t * std::f32::consts::TAU * 0.23).sin();
+        let sz = s.sway_m * 0.6 * (t * std::f32::consts::TAU * 0.17 + 1.0).sin();
+        let y = self.floor_y - self.model.dims.pelvis_height;
+        Affine3A::from_rotation_translation(facing_camera() * Quat::from_rotation_y(yaw), Vec3::new(x + sx, y, z + sz))
+    }
+
+    fn walk_phase(&self, t: f32) -> Option<f32> {
+        let w = self.spec.walk.as_ref()?;
+        let len = Vec3::new(w.to_m[0] - self.spec.position_m[0], 0.0, w.to_m[1] - self.spec.position_m[1]).length();
+        let walked = (t - w.start_s) * w.speed_mps;
+        (walked > 0.0 && walked < len).then(|| walked / 1.4 * std::f32::consts::TAU)
+    }
+
+    /// Poses the person for time `t` (seconds): root, sway, walk cycle, fingers, arm IK.
+    pub fn pose(&mut self, t: f32) {
+        let root = self.root_at(t);
+        let root_rot = Quat::from_mat3a(&root.matrix3);
+        let m = &self.model;
+        let j = &m.joints;
+        self.local.iter_mut().for_each(|q| *q = Quat::IDENTITY);
+        // A slight lean with the sway, and a walk cycle when walking.
+        let lean = 0.02 * (t * std::f32::consts::TAU * 0.17).sin();
+        self.local[j.spine] = Quat::from_rotation_x(lean);
+        if let Some(phase) = self.walk_phase(t) {
+            for side in Side::BOTH {
+                let sgn = if side == Side::Left { 1.0 } else { -1.0 };
+                let swing = 0.35 * (phase).sin() * sgn;
+                self.local[j.hip[side.index()]] = Quat::from_rotation_x(-swing);
+                self.local[j.knee[side.index()]] = Quat::from_rotation_x(0.4 * (0.5 + 0.5 * (phase + sgn * 1.2).sin()));
+                self.local[j.shoulder[side.index()]] = Quat::from_rotation_x(0.25 * swing);
+            }
+        }
+        // Fingers from the tracks first (the fingertip IK depends on them).
+        let samples = [self.tracks[0].sample(t), self.tracks[1].sample(t)];
+        for side in Side::BOTH {
+            let s = &samples[side.index()];
+            let a = HandPose::from_shape(s.shapes.0);
+            let b = HandPose::from_shape(s.shapes.1);
+            m.set_hand(&mut self.local, side, &a.lerp(&b, s.s));
+        }
+        m.skeleton.forward(root, &self.local, &mut self.world);
+        for side in Side::BOTH {
+            let si = side.index();
+            let s = samples[si];
+            if s.from.is_none() && s.to.is_none() {
+                // Resting arm: a slight natural bend, no IK.
+                let sign = side.sign();
+                self.local[j.shoulder[si]] *= Quat::from_rotation_z(-sign * 0.06);
+                self.local[j.elbow[si]] = Quat::from_rotation_x(-0.15);
+                self.reached[si] = true;
+                continue;
+            }
+            let eff_i = match s.effector {
+                Effector::Palm => 0,
+                Effector::IndexTip => 1,
+            };
+            let rest_target = root.transform_point3(self.rest_effectors[si][eff_i]);
+            let from = s.from.unwrap_or(rest_target);
+            let to = s.to.unwrap_or(rest_target);
+            let target = from.lerp(to, s.s);
+            let shoulder = Vec3::from(self.world[j.shoulder[si]].translation);
+            let reach_dir = (target - shoulder).normalize_or(root_rot * Vec3::Z);
+            let facing = |f: Facing| -> Quat {
+                let (fingers, palm) = match f {
+                    Facing::Forward => ((root_rot * Vec3::Z + reach_dir).normalize_or(reach_dir), root_rot * Vec3::NEG_Y),
+                    Facing::PalmForward => (root_rot * Vec3::Y, root_rot * Vec3::Z),
+                    Facing::Rest => (root_rot * Vec3::NEG_Y, root_rot * Vec3::new(-side.sign(), 0.0, 0.0)),
+                };
+                hand_rotation(fingers, palm)
+            };
+            let q = facing(s.facings.0).slerp(facing(s.facings.1), s.s);
+            let pole = root_rot * Vec3::new(side.sign() * 0.6, -1.0, -0.4);
+            self.reached[si] = m.reach(&mut self.local, &self.world, side, target, s.effector, q, pole);
+        }
+        m.skeleton.forward(root, &self.local, &mut self.world);
+    }
+
+    /// The scripted hand tracks (left, right).
+    pub fn tracks(&self) -> &[HandTrack; 2] {
+        &self.tracks
+    }
+}

@@ -1,0 +1,799 @@
+//! Primary-ray casting: one obvhs CWBVH per rigid mesh, instanced, under a screen-space top
+//! level rebuilt each frame.
+//!
+//! The bottom level (one [`BlasMesh`] per segment shape) is built once, in the segment's own
+//! frame, and never rebuilt. Each frame [`Caster::prepare`] takes the instances' rigid
+//! transforms, computes their world bounds and bins them into 8×8-pixel tiles by the
+//! projection of those bounds (a box seen from the camera covers the range of `x/z` and
+//! `y/z` of its corners, a linear-fractional function whose extremes lie at vertices), in
+//! order of distance from the camera. A ray then visits only its tile's instances, nearest
+//! first, stops once the next instance is farther than its best hit, and traverses each
+//! instance's BVH with the ray moved into the instance's frame (rigid, so distances are
+//! unchanged). Rays start at the optical centre; `distance` is the radial distance.
+//!
+//! [`Caster::cast_ray`] casts one arbitrary ray through every instance (for ground-truth
+//! queries), and serves as the simple reference the tiled path is tested against.
+
+use glam::{Affine3A, Mat3A, Vec3, Vec3A};
+use obvhs::{
+    cwbvh::{builder::build_cwbvh_from_tris, CwBvh},
+    ray::{Ray, RayHit},
+    triangle::Triangle,
+    BvhBuildParams,
+};
+use rayon::prelude::*;
+use vts_camera::Intrinsics;
+
+use crate::mesh::Mesh;
+
+/// Side of a binning tile, pixels.
+pub const TILE: u32 = 8;
+
+/// Slots of the per-tile-row hit hints, indexed by object id modulo this. A slot holds the
+/// object's high bits (above bit 20) and the triangle (low 20 bits) it was last hit on.
+const HINTS: usize = 256;
+
+/// Meshes with at most this many triangles are tested triangle by triangle: for a wall or
+/// a box, a BVH traversal costs more than the few triangle tests it would save.
+pub const DIRECT_TRIANGLES: usize = 16;
+
+/// A mesh with its BVH, in its own frame (built once).
+#[derive(Debug, Clone)]
+pub struct BlasMesh {
+    /// `None` for meshes of at most [`DIRECT_TRIANGLES`] triangles.
+    bvh: Option<CwBvh>,
+    /// Triangles in BVH primitive order.
+    tris: Vec<Triangle>,
+    /// Per triangle (BVH order): unit geometric normal (right-hand rule, outward for the
+    /// generators' meshes).
+    normals: Vec<Vec3A>,
+    /// Per triangle (BVH order): plane and edge planes for the walk over convex meshes.
+    walk_tris: Vec<WalkTri>,
+    /// The mesh is a closed convex polyhedron with outward winding: a ray from outside that
+    /// hits one of its triangles from the front has found its only entry, the closest hit.
+    convex: bool,
+    lo: Vec3A,
+    hi: Vec3A,
+}
+
+/// Whether every vertex lies on the inner side of every triangle's plane (within `tol` m)
+/// and every edge is shared by exactly two triangles: a closed, outward-wound convex mesh.
+fn is_closed_convex(mesh: &Mesh, tol: f32) -> bool {
+    let mut edges = std::collections::HashMap::new();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *edges.entry((a.min(b), a.max(b))).or_insert(0i32) += if a < b { 1 } else { -1 };
+        }
+    }
+    if mesh.triangles.len() < 4 || edges.values().any(|&v| v != 0) {
+        return false;
+    }
+    (0..mesh.triangle_count()).all(|i| {
+        let [a, b, c] = mesh.triangle(i);
+        let n = (b - a).cross(c - a);
+        let len = n.length();
+        len > 0.0 && {
+            let n = n / len;
+            mesh.positions.iter().all(|&v| n.dot(v - a) <= tol)
+        }
+    })
+}
+
+/// Edge neighbours of each triangle of `mesh`, in the order of `order` (BVH order).
+fn neighbours(mesh: &Mesh, order: &[u32]) -> Vec<[u32; 3]> {
+    let mut rank = vec![0u32; order.len()];
+    for (new, &old) in order.iter().enumerate() {
+        rank[old as usize] = new as u32;
+    }
+    let mut by_edge: std::collections::HashMap<(u32, u32), Vec<u32>> = std::collections::HashMap::new();
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            by_edge.entry((a.min(b), a.max(b))).or_default().push(rank[i]);
+        }
+    }
+    let mut out = vec![[u32::MAX; 3]; order.len()];
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        let me = rank[i];
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if let Some(other) = by_edge[&(a.min(b), a.max(b))].iter().find(|&&o| o != me) {
+                out[me as usize][k] = *other;
+            }
+        }
+    }
+    out
+}
+
+impl BlasMesh {
+    /// Builds the BVH of `mesh`.
+    pub fn new(mesh: &Mesh) -> Self {
+        let tris: Vec<Triangle> = (0..mesh.triangle_count())
+            .map(|i| {
+                let [a, b, c] = mesh.triangle(i);
+                Triangle {
+                    v0: a.into(),
+                    v1: b.into(),
+                    v2: c.into(),
+                }
+            })
+            .collect();
+        let (lo, hi) = mesh.bounds().unwrap_or((Vec3::ZERO, Vec3::ZERO));
+        let convex = is_closed_convex(mesh, 1e-6 + 1e-6 * (hi - lo).max_element());
+        let (bvh, order): (Option<CwBvh>, Vec<u32>) = if tris.len() <= DIRECT_TRIANGLES {
+            (None, (0..tris.len() as u32).collect())
+        } else {
+            let mut params = BvhBuildParams::medium_build();
+            params.pre_split = false;
+            let bvh = build_cwbvh_from_tris(&tris, params, &mut std::time::Duration::default());
+            let order = bvh.primitive_indices.clone();
+            (Some(bvh), order)
+        };
+        let tris: Vec<Triangle> = order.iter().map(|&i| tris[i as usize]).collect();
+        let nb = neighbours(mesh, &order);
+        Self {
+            bvh,
+            normals: tris.iter().map(|t| t.compute_normal()).collect(),
+            walk_tris: tris.iter().zip(&nb).map(|(t, n)| WalkTri { next: *n, ..WalkTri::new(t) }).collect(),
+            tris,
+            convex,
+            lo: lo.into(),
+            hi: hi.into(),
+        }
+    }
+
+    /// Whether the mesh was found closed and convex.
+    pub fn is_convex(&self) -> bool {
+        self.convex
+    }
+
+    /// For a convex mesh: walks from triangle `start` across edges toward the ray.
+    ///
+    /// On a convex polyhedron seen from outside, the front-facing triangles form one patch
+    /// whose central projection is the silhouette. The ray meets a front-facing triangle's
+    /// plane at `p`; if `p` is inside all three edges the ray enters there (the closest
+    /// hit). Otherwise `p` lies beyond an edge, which is the same as the ray passing on the
+    /// outer side of the plane through the eye and that edge, so the walk crosses it. If the
+    /// triangle across is back-facing, that edge is on the silhouette and the ray passes
+    /// outside the silhouette: a miss. The walk gives up after a few steps, near grazing
+    /// cases, or when the start is not front-facing; the caller then traverses the BVH.
+    #[inline]
+    fn walk(&self, ray: &Ray, start: u32) -> Walk {
+        let o = ray.origin;
+        let d = ray.direction;
+        let mut cur = start;
+        let mut prev = start;
+        for step in 0..WALK_STEPS {
+            let Some(w) = self.walk_tris.get(cur as usize) else { return Walk::GiveUp(prev) };
+            let n = Vec3A::from(w.plane.truncate());
+            let nd = n.dot(d);
+            if nd >= 0.0 {
+                // Back-facing: stale hint at the start; beyond a silhouette edge later on.
+                return if step == 0 { Walk::GiveUp(prev) } else { Walk::Miss(prev) };
+            }
+            let t = (w.plane.w - n.dot(o)) / nd;
+            let p = o + t * d;
+            let side = |e: glam::Vec4| Vec3A::from(e.truncate()).dot(p) - e.w;
+            let (s0, s1, s2) = (side(w.edges[0]), side(w.edges[1]), side(w.edges[2]));
+            let (worst, edge) = if s0 <= s1 && s0 <= s2 { (s0, 0) } else if s1 <= s2 { (s1, 1) } else { (s2, 2) };
+            if worst >= 0.0 {
+                return if !(t > 0.0 && t.is_finite()) {
+                    Walk::GiveUp(cur)
+                } else if t < ray.tmax {
+                    Walk::Hit(t, cur)
+                } else {
+                    Walk::Miss(cur)
+                };
+            }
+            if worst > -w.grazing {
+                // Too close to an edge to trust the sign: let the BVH decide.
+                return Walk::GiveUp(cur);
+            }
+            prev = cur;
+            cur = w.next[edge];
+        }
+        Walk::GiveUp(prev)
+    }
+
+    /// Closest hit of a ray given in the mesh's frame, nearer than `ray.tmax`: (t, triangle).
+    #[inline]
+    fn closest(&self, ray: Ray) -> Option<(f32, u32)> {
+        let tris = &self.tris;
+        match &self.bvh {
+            Some(bvh) => {
+                let mut hit = RayHit::none();
+                bvh.ray_traverse(ray, &mut hit, |r, id| tris[id].intersect(r))
+                    .then_some((hit.t, hit.primitive_id))
+            }
+            None => {
+                let mut best: Option<(f32, u32)> = None;
+                let mut r = ray;
+                for (i, tri) in tris.iter().enumerate() {
+                    let t = tri.intersect(&r);
+                    if t < r.tmax {
+                        r.tmax = t;
+                        best = Some((t, i as u32));
+                    }
+                }
+                best
+            }
+        }
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+}
+
+/// A triangle as the walk needs it: its plane `n·p = w` (unit `n`) and the three in-plane
+/// edge lines `e_k·p = w_k` (`e_k` inward, unit), edge k running from vertex k to k + 1.
+#[derive(Debug, Clone, Copy)]
+struct WalkTri {
+    plane: glam::Vec4,
+    edges: [glam::Vec4; 3],
+    /// Distance from an edge under which the walk does not trust the side test, m.
+    grazing: f32,
+    /// The triangles across edges 0, 1, 2 (`u32::MAX`: none).
+    next: [u32; 3],
+}
+
+impl WalkTri {
+    fn new(t: &Triangle) -> Self {
+        let n = t.compute_normal();
+        let v = [t.v0, t.v1, t.v2];
+        let edges = std::array::from_fn(|k| {
+            let e = n.cross(v[(k + 1) % 3] - v[k]).normalize_or_zero();
+            e.extend(e.dot(v[k]))
+        });
+        let size = (t.v1 - t.v0).length().max((t.v2 - t.v0).length());
+        Self { plane: n.extend(n.dot(t.v0)), edges, grazing: 1e-6 + 1e-5 * size, next: [u32::MAX; 3] }
+    }
+}
+
+/// Longest walk before falling back to the BVH. Neighbouring rays need 0–2 steps; a walk
+/// that starts from a far hint still costs less than a traversal up to a few dozen steps.
+const WALK_STEPS: usize = 48;
+
+/// What a walk over a convex mesh found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Walk {
+    /// The entry point (t, triangle).
+    Hit(f32, u32),
+    /// The ray misses the mesh (or hits it no nearer than `tmax`); the last front-facing
+    /// triangle visited, where the next nearby ray's walk should start.
+    Miss(u32),
+    /// Undecided: traverse the BVH. The last front-facing triangle visited, nearer the
+    /// ray than the start.
+    GiveUp(u32),
+}
+
+/// A placed copy of a mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Instance {
+    /// Index into the caster's meshes.
+    pub mesh: u32,
+    /// Rigid transform from the mesh's frame to the camera frame (no scale).
+    pub to_world: Affine3A,
+    /// The object id reported in hits.
+    pub object: u16,
+}
+
+/// The closest surface along a ray.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    /// Distance from the ray origin along the unit direction, metres.
+    pub distance: f32,
+    /// Object id of the instance hit.
+    pub object: u16,
+    /// Unit geometric normal in the camera frame, turned to face the ray.
+    pub normal: Vec3,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Prepared {
+    to_local: Affine3A,
+    rot_to_world: Mat3A,
+    /// World bounds.
+    lo: Vec3A,
+    hi: Vec3A,
+    /// Bounds of `x/z`, `y/z` over the corners of the oriented box; `None` when the box
+    /// reaches behind the camera plane (it may then project anywhere).
+    image: Option<[f32; 4]>,
+    /// Distance from the camera centre to the world box (0 when inside).
+    near: f32,
+    /// For convex meshes: the triangle the ray toward the mesh's centre enters by, where the
+    /// walk starts for rays that have no nearer hint (`u32::MAX`: none).
+    seed: u32,
+    mesh: u32,
+    object: u16,
+}
+
+impl Prepared {
+    fn new(inst: &Instance, mesh: &BlasMesh) -> Self {
+        let (mut lo, mut hi) = (Vec3A::splat(f32::MAX), Vec3A::splat(f32::MIN));
+        let (mut nx0, mut nx1, mut ny0, mut ny1) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
+        let mut in_front = true;
+        for k in 0..8 {
+            let c = Vec3A::new(
+                if k & 1 == 0 { mesh.lo.x } else { mesh.hi.x },
+                if k & 2 == 0 { mesh.lo.y } else { mesh.hi.y },
+                if k & 4 == 0 { mesh.lo.z } else { mesh.hi.z },
+            );
+            let w = inst.to_world.transform_point3a(c);
+            lo = lo.min(w);
+            hi = hi.max(w);
+            if w.z > 1e-4 {
+                nx0 = nx0.min(w.x / w.z);
+                nx1 = nx1.max(w.x / w.z);
+                ny0 = ny0.min(w.y / w.z);
+                ny1 = ny1.max(w.y / w.z);
+            } else {
+                in_front = false;
+            }
+        }
+        // A little slack so rays grazing a face that lies on the box still enter it.
+        let pad = 1e-5 + 1e-6 * hi.abs().max(lo.abs()).max_element();
+        lo -= Vec3A::splat(pad);
+        hi += Vec3A::splat(pad);
+        let closest = Vec3A::ZERO.clamp(lo, hi);
+        let slack = 1e-3 * (nx1 - nx0 + ny1 - ny0).max(1e-3);
+        Self {
+            to_local: inst.to_world.inverse(),
+            rot_to_world: inst.to_world.matrix3,
+            lo,
+            hi,
+            image: in_front.then_some([nx0 - slack, nx1 + slack, ny0 - slack, ny1 + slack]),
+            near: closest.length(),
+            seed: u32::MAX,
+            mesh: inst.mesh,
+            object: inst.object,
+        }
+        .seeded(mesh)
+    }
+
+    fn seeded(mut self, mesh: &BlasMesh) -> Self {
+        if mesh.convex {
+            let o = self.to_local.translation;
+            let d = ((mesh.lo + mesh.hi) * 0.5 - o).normalize_or_zero();
+            if d != Vec3A::ZERO {
+                let ray = Ray::new(o, d, 0.0, f32::INFINITY);
+                if let Some((_, prim)) = mesh.closest(ray) {
+                    self.seed = prim;
+                }
+            }
+        }
+        self
+    }
+}
+
+/// The sample rays of one sensor: `sub × sub` per pixel, row-major by pixel.
+#[derive(Debug, Clone)]
+pub struct RayGrid {
+    width: u32,
+    height: u32,
+    sub: u32,
+    dirs: Vec<Vec3A>,
+    inv_dirs: Vec<Vec3A>,
+    tiles_x: u32,
+    tiles_y: u32,
+    /// Per tile: min/max of x/z and y/z over its rays.
+    tile_bounds: Vec<[f32; 4]>,
+    col_bounds: Vec<[f32; 2]>,
+    row_bounds: Vec<[f32; 2]>,
+}
+
+impl RayGrid {
+    /// Rays for a `width × height` sensor with `sub × sub` samples per pixel, spread
+    /// evenly over each pixel's square (`sub = 1`: one ray through the pixel centre).
+    pub fn new(intrinsics: &Intrinsics, width: u32, height: u32, sub: u32) -> Self {
+        let sub = sub.max(1);
+        let spp = (sub * sub) as usize;
+        let mut dirs = Vec::with_capacity(width as usize * height as usize * spp);
+        for y in 0..height {
+            for x in 0..width {
+                for k in 0..sub * sub {
+                    let (kx, ky) = (k % sub, k / sub);
+                    let u = x as f32 + (kx as f32 + 0.5) / sub as f32 - 0.5;
+                    let v = y as f32 + (ky as f32 + 0.5) / sub as f32 - 0.5;
+                    dirs.push(Vec3A::from(intrinsics.ray_unit(u, v)));
+                }
+            }
+        }
+        let tiles_x = width.div_ceil(TILE);
+        let tiles_y = height.div_ceil(TILE);
+        let mut tile_bounds = vec![[f32::MAX, f32::MIN, f32::MAX, f32::MIN]; (tiles_x * tiles_y) as usize];
+        for y in 0..height {
+            for x in 0..width {
+                let t = ((y / TILE) * tiles_x + x / TILE) as usize;
+                let base = (y as usize * width as usize + x as usize) * spp;
+                for d in &dirs[base..base + spp] {
+                    let (nx, ny) = (d.x / d.z, d.y / d.z);
+                    let b = &mut tile_bounds[t];
+                    b[0] = b[0].min(nx);
+                    b[1] = b[1].max(nx);
+                    b[2] = b[2].min(ny);
+                    b[3] = b[3].max(ny);
+                }
+            }
+        }
+        let mut col_bounds = vec![[f32::MAX, f32::MIN]; tiles_x as usize];
+        let mut row_bounds = vec![[f32::MAX, f32::MIN]; tiles_y as usize];
+        for ty in 0..tiles_y {
+            for tx in 0..tiles_x {
+                let b = tile_bounds[(ty * tiles_x + tx) as usize];
+                let c = &mut col_bounds[tx as usize];
+                c[0] = c[0].min(b[0]);
+                c[1] = c[1].max(b[1]);
+                let r = &mut row_bounds[ty as usize];
+                r[0] = r[0].min(b[2]);
+                r[1] = r[1].max(b[3]);
+            }
+        }
+        let inv_dirs = dirs.iter().map(|&d| safe_inv(d)).collect();
+        Self {
+            width,
+            height,
+            sub,
+            dirs,
+            inv_dirs,
+            tiles_x,
+            tiles_y,
+            tile_bounds,
+            col_bounds,
+            row_bounds,
+        }
+    }
+
+    /// Sensor width, pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    /// Sensor height, pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    /// Samples per pixel along each axis.
+    pub fn sub(&self) -> u32 {
+        self.sub
+    }
+    /// Samples per pixel.
+    pub fn samples_per_pixel(&self) -> usize {
+        (self.sub * self.sub) as usize
+    }
+    /// Number of rays.
+    pub fn len(&self) -> usize {
+        self.dirs.len()
+    }
+    /// True when the grid has no ray.
+    pub fn is_empty(&self) -> bool {
+        self.dirs.is_empty()
+    }
+    /// Unit direction of ray `i` (pixel `i / spp`, sample `i % spp`).
+    pub fn dir(&self, i: usize) -> Vec3 {
+        self.dirs[i].into()
+    }
+}
+
+/// The two-level caster. Meshes are fixed at construction; the static instances (the
+/// room) once with [`Caster::set_static`]; the moving instances every frame with
+/// [`Caster::prepare`].
+///
+/// Static instances never move and the rays never change, so each ray's closest static hit
+/// is found once and kept; per frame only the moving instances are traced, each ray
+/// starting with its static hit as the distance to beat.
+#[derive(Debug, Clone)]
+pub struct Caster {
+    meshes: Vec<BlasMesh>,
+    grid: RayGrid,
+    statics: Vec<Prepared>,
+    static_hits: Vec<Option<Hit>>,
+    prepared: Vec<Prepared>,
+    tile_start: Vec<u32>,
+    tile_items: Vec<u16>,
+    tile_fill: Vec<u32>,
+    /// Per prepared instance: its tile rectangle (x0, x1, y0, y1; exclusive ends).
+    cover: Vec<[u32; 4]>,
+}
+
+#[inline]
+fn slab(lo: Vec3A, hi: Vec3A, origin: Vec3A, inv_dir: Vec3A) -> (f32, f32) {
+    let t1 = (lo - origin) * inv_dir;
+    let t2 = (hi - origin) * inv_dir;
+    let tmin = t1.min(t2).max_element().max(0.0);
+    let tmax = t1.max(t2).min_element();
+    (tmin, tmax)
+}
+
+fn safe_inv(d: Vec3A) -> Vec3A {
+    let f = |x: f32| obvhs::ray::safe_inverse(x);
+    Vec3A::new(f(d.x), f(d.y), f(d.z))
+}
+
+impl Caster {
+    /// A caster for `meshes` shooting the rays of `grid`, with no instance yet.
+    pub fn new(meshes: Vec<BlasMesh>, grid: RayGrid) -> Self {
+        let tiles = (grid.tiles_x * grid.tiles_y) as usize;
+        let n = grid.len();
+        Self {
+            meshes,
+            grid,
+            statics: Vec::new(),
+            static_hits: vec![None; n],
+            prepared: Vec::new(),
+            tile_start: vec![0; tiles + 1],
+            tile_items: Vec::new(),
+            tile_fill: vec![0; tiles],
+            cover: Vec::new(),
+        }
+    }
+
+    /// The ray grid.
+    pub fn grid(&self) -> &RayGrid {
+        &self.grid
+    }
+
+    /// Total triangles over the meshes (each counted once, however many instances).
+    pub fn mesh_triangles(&self) -> usize {
+        self.meshes.iter().map(|m| m.triangle_count()).sum()
+    }
+
+    fn prepare_list(&self, instances: &[Instance], out: &mut Vec<Prepared>) {
+        out.clear();
+        out.extend(
+            instances
+                .iter()
+                .filter_map(|inst| self.meshes.get(inst.mesh as usize).map(|m| Prepared::new(inst, m))),
+        );
+        out.sort_by(|a, b| a.near.total_cmp(&b.near).then(a.object.cmp(&b.object)));
+    }
+
+    /// Sets the instances that never move and finds every ray's closest hit among them
+    /// (once; on the current rayon pool). Instances naming a missing mesh are skipped.
+    pub fn set_static(&mut self, instances: &[Instance]) {
+        let mut statics = Vec::new();
+        self.prepare_list(instances, &mut statics);
+        self.statics = statics;
+        let mut hits = std::mem::take(&mut self.static_hits);
+        let this = &*self;
+        hits.par_iter_mut().enumerate().for_each(|(i, h)| {
+            let dir = this.grid.dirs[i];
+            *h = this.trace_all(&this.statics, Vec3A::ZERO, dir, f32::INFINITY);
+        });
+        self.static_hits = hits;
+    }
+
+    /// Sets this frame's moving instances: world bounds, nearest-first order, tile bins.
+    /// Instances naming a missing mesh are skipped; at most 65 535 are kept.
+    pub fn prepare(&mut self, instances: &[Instance]) {
+        let mut prepared = std::mem::take(&mut self.prepared);
+        self.prepare_list(&instances[..instances.len().min(u16::MAX as usize)], &mut prepared);
+        self.prepared = prepared;
+        self.bin();
+    }
+
+    /// Bins the prepared instances into tiles (counting pass, then filling pass).
+    fn bin(&mut self) {
+        let g = &self.grid;
+        let (tx, ty) = (g.tiles_x as usize, g.tiles_y as usize);
+        self.cover.clear();
+        for p in &self.prepared {
+            let [nx0, nx1, ny0, ny1] = p.image.unwrap_or([f32::MIN, f32::MAX, f32::MIN, f32::MAX]);
+            let c0 = g.col_bounds.iter().position(|c| c[1] >= nx0).unwrap_or(tx);
+            let c1 = g.col_bounds.iter().rposition(|c| c[0] <= nx1).map_or(0, |i| i + 1);
+            let r0 = g.row_bounds.iter().position(|r| r[1] >= ny0).unwrap_or(ty);
+            let r1 = g.row_bounds.iter().rposition(|r| r[0] <= ny1).map_or(0, |i| i + 1);
+            let rect = if c0 < c1 && r0 < r1 { [c0 as u32, c1 as u32, r0 as u32, r1 as u32] } else { [0; 4] };
+            self.cover.push(rect);
+        }
+        let overlaps = |tb: &[f32; 4], p: &Prepared| {
+            p.image.is_none_or(|n| n[0] <= tb[1] && n[1] >= tb[0] && n[2] <= tb[3] && n[3] >= tb[2])
+        };
+        // Counting pass.
+        self.tile_start.iter_mut().for_each(|s| *s = 0);
+        for (r, p) in self.cover.iter().zip(&self.prepared) {
+            for y in r[2]..r[3] {
+                for x in r[0]..r[1] {
+                    let t = y as usize * tx + x as usize;
+                    if overlaps(&g.tile_bounds[t], p) {
+                        self.tile_start[t + 1] += 1;
+                    }
+                }
+            }
+        }
+        for t in 0..tx * ty {
+            self.tile_start[t + 1] += self.tile_start[t];
+        }
+        self.tile_items.resize(self.tile_start[tx * ty] as usize, 0);
+        self.tile_fill.copy_from_slice(&self.tile_start[..tx * ty]);
+        // Filling pass, in nearest-first order.
+        for (i, (r, p)) in self.cover.iter().zip(&self.prepared).enumerate() {
+            for y in r[2]..r[3] {
+                for x in r[0]..r[1] {
+                    let t = y as usize * tx + x as usize;
+                    if overlaps(&g.tile_bounds[t], p) {
+                        let slot = &mut self.tile_fill[t];
+                        self.tile_items[*slot as usize] = i as u16;
+                        *slot += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Tests one instance: world box, then the ray in the instance's frame against its
+    /// tight local box, then its triangles. Returns (t, triangle) when nearer than `best`.
+    #[inline(always)]
+    fn test_instance(
+        &self,
+        p: &Prepared,
+        origin: Vec3A,
+        dir: Vec3A,
+        inv: Vec3A,
+        best: f32,
+        hint: &mut Option<u32>,
+    ) -> Option<(f32, u32)> {
+        let (tn, tf) = slab(p.lo, p.hi, origin, inv);
+        if tn > tf || tn >= best {
+            return None;
+        }
+        let mesh = &self.meshes[p.mesh as usize];
+        let lo = p.to_local.transform_point3a(origin);
+        let ld = p.to_local.matrix3 * dir;
+        // Neighbouring rays hit the same or a nearby triangle: on a convex mesh a short walk
+        // from the last hit decides hit or miss exactly, and saves the traversal.
+        if let Some(h) = hint.filter(|_| mesh.convex) {
+            let ray = Ray { origin: lo, direction: ld, inv_direction: Vec3A::ZERO, tmin: 0.0, tmax: best };
+            match mesh.walk(&ray, h) {
+                Walk::Hit(t, i) => {
+                    *hint = Some(i);
+                    return Some((t, i));
+                }
+                Walk::Miss(last) => {
+                    *hint = Some(last);
+                    return None;
+                }
+                Walk::GiveUp(last) => *hint = Some(last),
+            }
+        }
+        let linv = safe_inv(ld);
+        let (tn, tf) = slab(mesh.lo, mesh.hi, lo, linv);
+        if tn > tf || tn >= best {
+            return None;
+        }
+        let found = mesh.closest(Ray { origin: lo, direction: ld, inv_direction: linv, tmin: 0.0, tmax: best });
+        if let Some((_, i)) = found {
+            *hint = Some(i);
+        }
+        found
+    }
+
+    /// Closest hit nearer than `best` over a nearest-first list `items` of `list`, for a ray
+    /// from the camera centre.
+    #[inline]
+    fn trace_camera_ray(
+        &self,
+        dir: Vec3A,
+        inv: Vec3A,
+        items: &[u16],
+        mut best: f32,
+        hints: &mut [u32; HINTS],
+    ) -> Option<(usize, u32, f32)> {
+        let mut found = None;
+        for &pi in items {
+            let p = &self.prepared[pi as usize];
+            if p.near >= best {
+                break;
+            }
+            let slot = p.object as usize % HINTS;
+            let high = p.object as u32 / HINTS as u32;
+            let mut h = Some(hints[slot])
+                .filter(|&h| h != u32::MAX && (h >> 20) == high)
+                .map(|h| h & 0xf_ffff)
+                .or((p.seed != u32::MAX).then_some(p.seed));
+            let before = h;
+            if let Some((t, prim)) = self.test_instance(p, Vec3A::ZERO, dir, inv, best, &mut h) {
+                best = t;
+                found = Some((pi as usize, prim, t));
+            }
+            if h != before {
+                if let Some(tri) = h.filter(|&t| t < 1 << 20) {
+                    hints[slot] = (high << 20) | tri;
+                }
+            }
+        }
+        found
+    }
+
+    /// Closest hit over every instance of `list` for any ray: the simple reference path.
+    fn trace_all(&self, list: &[Prepared], origin: Vec3A, dir: Vec3A, mut best: f32) -> Option<Hit> {
+        let inv = safe_inv(dir);
+        let mut found = None;
+        for (pi, p) in list.iter().enumerate() {
+            if let Some((t, prim)) = self.test_instance(p, origin, dir, inv, best, &mut None) {
+                best = t;
+                found = Some((pi, prim, t));
+            }
+        }
+        found.map(|(pi, prim, t)| self.make_hit(&list[pi], prim, t, dir))
+    }
+
+    fn make_hit(&self, p: &Prepared, prim: u32, t: f32, dir: Vec3A) -> Hit {
+        let n_local = self.meshes[p.mesh as usize].normals[prim as usize];
+        // A rotation keeps the normal unit.
+        let mut n = p.rot_to_world * n_local;
+        if n.dot(dir) > 0.0 {
+            n = -n;
+        }
+        Hit { distance: t, object: p.object, normal: n.into() }
+    }
+
+    /// Casts every ray of the grid into `out` (one entry per ray, row-major by pixel, `spp`
+    /// samples per pixel). Runs on the current rayon pool: tile rows are independent, so the
+    /// result is the same on any number of threads. `out.len()` must equal the grid's.
+    pub fn cast_all(&self, out: &mut [Option<Hit>]) {
+        let g = &self.grid;
+        let row_len = (g.width as usize) * (TILE as usize) * g.samples_per_pixel();
+        out.par_chunks_mut(row_len)
+            .enumerate()
+            .for_each(|(ty, chunk)| self.cast_tile_row(ty as u32, chunk));
+    }
+
+    /// [`Caster::cast_all`] on the calling thread only.
+    pub fn cast_all_serial(&self, out: &mut [Option<Hit>]) {
+        let g = &self.grid;
+        let row_len = (g.width as usize) * (TILE as usize) * g.samples_per_pixel();
+        for (ty, chunk) in out.chunks_mut(row_len).enumerate() {
+            self.cast_tile_row(ty as u32, chunk);
+        }
+    }
+
+    /// Casts the rays of tile row `ty` into `chunk` (that row's slice of the output).
+    fn cast_tile_row(&self, ty: u32, chunk: &mut [Option<Hit>]) {
+        let g = &self.grid;
+        let spp = g.samples_per_pixel();
+        let w = g.width as usize;
+        let y0 = ty * TILE;
+        let y1 = (y0 + TILE).min(g.height);
+        // Per object: the triangle its last ray in this tile row ended on.
+        let mut hints = [u32::MAX; HINTS];
+        for tx in 0..g.tiles_x {
+            let t = (ty * g.tiles_x + tx) as usize;
+            let items = &self.tile_items[self.tile_start[t] as usize..self.tile_start[t + 1] as usize];
+            let x0 = (tx * TILE) as usize;
+            let x1 = ((tx + 1) * TILE).min(g.width) as usize;
+            for y in y0..y1 {
+                let row = y as usize * w;
+                let local_row = (y - y0) as usize * w;
+                if items.is_empty() {
+                    let (a, b) = ((local_row + x0) * spp, (local_row + x1) * spp);
+                    chunk[a..b].copy_from_slice(&self.static_hits[(row + x0) * spp..(row + x1) * spp]);
+                    continue;
+                }
+                for x in x0..x1 {
+                    for k in 0..spp {
+                        let ray = (row + x) * spp + k;
+                        let stat = self.static_hits[ray];
+                        let dir = g.dirs[ray];
+                        let best = stat.map_or(f32::INFINITY, |h| h.distance);
+                        chunk[(local_row + x) * spp + k] =
+                            match self.trace_camera_ray(dir, g.inv_dirs[ray], items, best, &mut hints) {
+                                Some((pi, prim, t)) => Some(self.make_hit(&self.prepared[pi], prim, t, dir)),
+                                None => stat,
+                            };
+                    }
+                }
+            }
+        }
+    }
+
+    /// Casts one ray (any origin, unit `dir`) through every static and moving instance, with
+    /// no tiles and no cached hits: the simple reference, also used for ground-truth queries.
+    pub fn cast_ray(&self, origin: Vec3, dir: Vec3) -> Option<Hit> {
+        let (o, d) = (Vec3A::from(origin), Vec3A::from(dir));
+        let s = self.trace_all(&self.statics, o, d, f32::INFINITY);
+        let best = s.map_or(f32::INFINITY, |h| h.distance);
+        self.trace_all(&self.prepared, o, d, best).or(s)
+    }
+}

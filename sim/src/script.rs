@@ -1,0 +1,512 @@
+//! Motion scripts: keyframed hand targets with easing, and the named gestures built on them.
+//!
+//! Positions are in the camera frame (x right, y down, z forward, metres). A [`HandTrack`]
+//! is a time-ordered list of [`HandKey`]s; between two keys the target moves along a
+//! straight line with the later key's [`Ease`], the hand shape blends and the hand turns.
+//! Before its first key and after its last a track holds still. A key without a target
+//! means "arm at rest, hanging by the side".
+//!
+//! [`Gesture`]s expand into keys: a tap pushes the fingertip through a point and back, a
+//! flick moves faster than 2 m/s, and so on. Each gesture starts from wherever the hand was.
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+use crate::body::{Effector, Side};
+use crate::hand::HandShape;
+use crate::SimError;
+
+/// How a move between two keys speeds up and slows down.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ease {
+    /// Constant speed.
+    Linear,
+    /// Smooth start and stop (cubic smoothstep).
+    #[default]
+    InOut,
+    /// Smooth start, abrupt stop.
+    In,
+    /// Abrupt start, smooth stop.
+    Out,
+}
+
+impl Ease {
+    /// Maps progress `s ∈ [0, 1]` to eased progress.
+    pub fn apply(self, s: f32) -> f32 {
+        let s = s.clamp(0.0, 1.0);
+        match self {
+            Ease::Linear => s,
+            Ease::InOut => s * s * (3.0 - 2.0 * s),
+            Ease::In => s * s,
+            Ease::Out => 1.0 - (1.0 - s) * (1.0 - s),
+        }
+    }
+}
+
+/// Which way the hand is turned, in the person's own frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Facing {
+    /// Fingers toward the target direction (roughly forward), palm down: pointing.
+    #[default]
+    Forward,
+    /// Fingers up, palm toward the front: a "stop" or push.
+    PalmForward,
+    /// Hanging by the side: fingers down, palm toward the thigh.
+    Rest,
+}
+
+/// One keyframe of a hand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandKey {
+    /// Time, seconds from the start of the scenario.
+    pub t: f32,
+    /// Where the effector should be (camera frame); `None` for the arm at rest.
+    pub target: Option<Vec3>,
+    /// Which point of the hand goes to the target.
+    pub effector: Effector,
+    /// Hand shape at this key.
+    pub shape: HandShape,
+    /// Hand orientation at this key.
+    pub facing: Facing,
+    /// Easing of the move that arrives at this key.
+    pub ease: Ease,
+}
+
+/// The state of a hand at one instant, sampled from a track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandSample {
+    /// Previous key's target, next key's target and the eased progress between them.
+    pub from: Option<Vec3>,
+    /// Target being moved to.
+    pub to: Option<Vec3>,
+    /// Eased progress from `from` to `to`, 0–1.
+    pub s: f32,
+    /// Effector (of the key being moved to).
+    pub effector: Effector,
+    /// Shapes to blend by `s`.
+    pub shapes: (HandShape, HandShape),
+    /// Facings to blend by `s`.
+    pub facings: (Facing, Facing),
+}
+
+/// The keyframes of one hand.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct HandTrack {
+    keys: Vec<HandKey>,
+}
+
+impl HandTrack {
+    /// The keys, in time order.
+    pub fn keys(&self) -> &[HandKey] {
+        &self.keys
+    }
+
+    /// Adds a key, keeping time order (a key at the same time as another goes after it).
+    pub fn push(&mut self, key: HandKey) {
+        let at = self.keys.partition_point(|k| k.t <= key.t);
+        self.keys.insert(at, key);
+    }
+
+    /// The last key at or before `t`, if any.
+    pub fn last_before(&self, t: f32) -> Option<&HandKey> {
+        self.keys.iter().rev().find(|k| k.t <= t)
+    }
+
+    /// Samples the track at time `t` (seconds).
+    pub fn sample(&self, t: f32) -> HandSample {
+        let rest = HandSample {
+            from: None,
+            to: None,
+            s: 1.0,
+            effector: Effector::Palm,
+            shapes: (HandShape::Open, HandShape::Open),
+            facings: (Facing::Rest, Facing::Rest),
+        };
+        let hold = |k: &HandKey| HandSample {
+            from: k.target,
+            to: k.target,
+            s: 1.0,
+            effector: k.effector,
+            shapes: (k.shape, k.shape),
+            facings: (k.facing, k.facing),
+        };
+        let next = self.keys.partition_point(|k| k.t <= t);
+        match (next.checked_sub(1).map(|i| &self.keys[i]), self.keys.get(next)) {
+            (None, None) => rest,
+            (None, Some(first)) => hold(first),
+            (Some(last), None) => hold(last),
+            (Some(a), Some(b)) => {
+                let span = (b.t - a.t).max(1e-6);
+                let s = b.ease.apply((t - a.t) / span);
+                HandSample {
+                    from: a.target,
+                    to: b.target,
+                    s,
+                    effector: b.effector,
+                    shapes: (a.shape, b.shape),
+                    facings: (a.facing, b.facing),
+                }
+            }
+        }
+    }
+}
+
+/// A named movement of one hand, expanded into keys by [`Gesture::add_to`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Gesture {
+    /// Move the index fingertip to `hover_m` in front of `at`, push through `at` by
+    /// `push_m` (toward the camera, −z) and come back.
+    Tap {
+        /// Which hand.
+        hand: Side,
+        /// The point the fingertip pushes through (camera frame, m).
+        at: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// Whole tap, s.
+        #[serde(default = "default_tap_s")]
+        duration_s: f32,
+        /// Distance behind `at` (away from the camera) where the push starts, m.
+        #[serde(default = "default_hover_m")]
+        hover_m: f32,
+        /// How far past `at` the fingertip goes, m.
+        #[serde(default = "default_push_m")]
+        push_m: f32,
+    },
+    /// Move the index fingertip from `from` to `to`.
+    Swipe {
+        /// Which hand.
+        hand: Side,
+        /// Start point (m).
+        from: [f32; 3],
+        /// End point (m).
+        to: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// Duration of the stroke, s.
+        duration_s: f32,
+    },
+    /// Trace a circle in the plane z = `center.z` with the index fingertip.
+    Circle {
+        /// Which hand.
+        hand: Side,
+        /// Centre (m).
+        center: [f32; 3],
+        /// Radius (m).
+        radius_m: f32,
+        /// Start time, s.
+        start_s: f32,
+        /// Duration, s.
+        duration_s: f32,
+        /// Number of turns.
+        #[serde(default = "one")]
+        turns: f32,
+    },
+    /// Keep the fingertip at `at`.
+    Hold {
+        /// Which hand.
+        hand: Side,
+        /// Where (m).
+        at: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// Duration, s.
+        duration_s: f32,
+    },
+    /// Bring the fingertip to `at` and stay there, never pushing further (the scenario puts
+    /// `at` between the planes).
+    Hover {
+        /// Which hand.
+        hand: Side,
+        /// Where (m).
+        at: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// Duration, s.
+        duration_s: f32,
+    },
+    /// A sudden jump of the fingertip from `from` to `to` at `speed_mps` (at least 2 m/s).
+    Flick {
+        /// Which hand.
+        hand: Side,
+        /// Start point (m).
+        from: [f32; 3],
+        /// End point (m).
+        to: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// Speed, m/s.
+        #[serde(default = "default_flick")]
+        speed_mps: f32,
+    },
+    /// Push the open palm toward `at` (palm forward), as to stop something.
+    Push {
+        /// Which hand.
+        hand: Side,
+        /// Palm centre target (m).
+        at: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// Duration, s.
+        duration_s: f32,
+    },
+    /// Lower the arm to rest.
+    Rest {
+        /// Which hand.
+        hand: Side,
+        /// Start time, s.
+        start_s: f32,
+        /// Time to get there, s.
+        #[serde(default = "default_rest_s")]
+        duration_s: f32,
+    },
+}
+
+fn default_tap_s() -> f32 {
+    0.8
+}
+fn default_hover_m() -> f32 {
+    0.06
+}
+fn default_push_m() -> f32 {
+    0.025
+}
+fn one() -> f32 {
+    1.0
+}
+fn default_flick() -> f32 {
+    2.5
+}
+fn default_rest_s() -> f32 {
+    0.6
+}
+
+/// Time a hand takes to come up from rest to a gesture's first point, s.
+pub const RAISE_S: f32 = 0.5;
+
+impl Gesture {
+    /// The hand the gesture moves.
+    pub fn hand(&self) -> Side {
+        match self {
+            Gesture::Tap { hand, .. }
+            | Gesture::Swipe { hand, .. }
+            | Gesture::Circle { hand, .. }
+            | Gesture::Hold { hand, .. }
+            | Gesture::Hover { hand, .. }
+            | Gesture::Flick { hand, .. }
+            | Gesture::Push { hand, .. }
+            | Gesture::Rest { hand, .. } => *hand,
+        }
+    }
+
+    /// When the gesture starts, s.
+    pub fn start_s(&self) -> f32 {
+        match self {
+            Gesture::Tap { start_s, .. }
+            | Gesture::Swipe { start_s, .. }
+            | Gesture::Circle { start_s, .. }
+            | Gesture::Hold { start_s, .. }
+            | Gesture::Hover { start_s, .. }
+            | Gesture::Flick { start_s, .. }
+            | Gesture::Push { start_s, .. }
+            | Gesture::Rest { start_s, .. } => *start_s,
+        }
+    }
+
+    /// Checks durations, distances and speeds.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |m: String| Err(SimError::Invalid(m));
+        let pos = |name: &str, v: f32| -> Result<(), SimError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(SimError::Invalid(format!("{name} {v}; expected a positive number")))
+            }
+        };
+        if !(self.start_s().is_finite() && self.start_s() >= 0.0) {
+            return bad(format!("gesture start_s {}; expected >= 0", self.start_s()));
+        }
+        match self {
+            Gesture::Tap { duration_s, hover_m, push_m, .. } => {
+                pos("tap duration_s", *duration_s)?;
+                pos("tap hover_m", *hover_m)?;
+                pos("tap push_m", *push_m)
+            }
+            Gesture::Swipe { duration_s, .. }
+            | Gesture::Hold { duration_s, .. }
+            | Gesture::Hover { duration_s, .. }
+            | Gesture::Push { duration_s, .. }
+            | Gesture::Rest { duration_s, .. } => pos("duration_s", *duration_s),
+            Gesture::Circle { duration_s, radius_m, turns, .. } => {
+                pos("circle duration_s", *duration_s)?;
+                pos("circle radius_m", *radius_m)?;
+                pos("circle turns", *turns)
+            }
+            Gesture::Flick { speed_mps, from, to, .. } => {
+                if !(speed_mps.is_finite() && *speed_mps >= 2.0) {
+                    return bad(format!("flick speed_mps {speed_mps}; expected at least 2 m/s (a sudden jump)"));
+                }
+                if Vec3::from(*from).distance(Vec3::from(*to)) < 0.02 {
+                    return bad("flick from and to are less than 2 cm apart; expected a jump".into());
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Appends the gesture's keys to `track`. The first key is reached from the previous
+    /// position (or from rest, in [`RAISE_S`]).
+    pub fn add_to(&self, track: &mut HandTrack) {
+        let key = |t: f32, target: Vec3, shape: HandShape, ease: Ease| HandKey {
+            t,
+            target: Some(target),
+            effector: Effector::IndexTip,
+            shape,
+            facing: Facing::Forward,
+            ease,
+        };
+        let t0 = self.start_s();
+        // Coming up from rest: add a rest key before the first point.
+        let from_rest = track.last_before(t0).is_none_or(|k| k.target.is_none());
+        let lead_in = |track: &mut HandTrack, first: HandKey| {
+            if from_rest && !matches!(self, Gesture::Rest { .. }) {
+                if let Some(prev) = track.last_before(t0) {
+                    // At rest since `prev`: stay until the raise begins.
+                    let rest_until = (t0 - RAISE_S).max(prev.t);
+                    track.push(HandKey { t: rest_until, ..*prev });
+                } else if t0 > 0.0 {
+                    track.push(HandKey {
+                        t: (t0 - RAISE_S).max(0.0),
+                        target: None,
+                        effector: Effector::Palm,
+                        shape: HandShape::Open,
+                        facing: Facing::Rest,
+                        ease: Ease::InOut,
+                    });
+                }
+            }
+            track.push(first);
+        };
+        let v = Vec3::from;
+        match *self {
+            Gesture::Tap { at, duration_s: d, hover_m, push_m, .. } => {
+                let at = v(at);
+                let above = at + Vec3::Z * hover_m;
+                let through = at - Vec3::Z * push_m;
+                lead_in(track, key(t0, above, HandShape::Point, Ease::InOut));
+                track.push(key(t0 + 0.4 * d, through, HandShape::Point, Ease::InOut));
+                track.push(key(t0 + 0.55 * d, through, HandShape::Point, Ease::Linear));
+                track.push(key(t0 + d, above, HandShape::Point, Ease::InOut));
+            }
+            Gesture::Swipe { from, to, duration_s, .. } => {
+                lead_in(track, key(t0, v(from), HandShape::Point, Ease::InOut));
+                track.push(key(t0 + duration_s, v(to), HandShape::Point, Ease::InOut));
+            }
+            Gesture::Circle { center, radius_m, duration_s, turns, .. } => {
+                let c = v(center);
+                let steps = ((24.0 * turns).ceil() as usize).max(8);
+                let at = |i: usize| {
+                    let a = std::f32::consts::TAU * turns * i as f32 / steps as f32;
+                    c + Vec3::new(radius_m * a.cos(), radius_m * a.sin(), 0.0)
+                };
+                lead_in(track, key(t0, at(0), HandShape::Point, Ease::InOut));
+                for i in 1..=steps {
+                    track.push(key(t0 + duration_s * i as f32 / steps as f32, at(i), HandShape::Point, Ease::Linear));
+                }
+            }
+            Gesture::Hold { at, duration_s, .. } | Gesture::Hover { at, duration_s, .. } => {
+                lead_in(track, key(t0, v(at), HandShape::Point, Ease::InOut));
+                track.push(key(t0 + duration_s, v(at), HandShape::Point, Ease::Linear));
+            }
+            Gesture::Flick { from, to, speed_mps, .. } => {
+                let d = v(from).distance(v(to)) / speed_mps;
+                lead_in(track, key(t0, v(from), HandShape::Point, Ease::InOut));
+                track.push(key(t0 + d, v(to), HandShape::Point, Ease::Linear));
+            }
+            Gesture::Push { at, duration_s, .. } => {
+                let k = HandKey {
+                    effector: Effector::Palm,
+                    facing: Facing::PalmForward,
+                    ..key(t0 + duration_s, v(at), HandShape::Open, Ease::InOut)
+                };
+                lead_in(track, HandKey { t: t0, target: Some(v(at) + Vec3::Z * 0.15), ..k });
+                track.push(k);
+            }
+            Gesture::Rest { duration_s, .. } => {
+                if let Some(prev) = track.last_before(t0).copied() {
+                    track.push(HandKey { t: t0, ..prev });
+                }
+                track.push(HandKey {
+                    t: t0 + duration_s,
+                    target: None,
+                    effector: Effector::Palm,
+                    shape: HandShape::Open,
+                    facing: Facing::Rest,
+                    ease: Ease::InOut,
+                });
+            }
+        }
+    }
+}
+
+/// Builds one track per hand (left, right) from gestures, in start order.
+pub fn tracks_from_gestures(gestures: &[Gesture]) -> Result<[HandTrack; 2], SimError> {
+    let mut order: Vec<&Gesture> = gestures.iter().collect();
+    order.sort_by(|a, b| a.start_s().total_cmp(&b.start_s()));
+    let mut tracks = [HandTrack::default(), HandTrack::default()];
+    for g in order {
+        g.validate()?;
+        g.add_to(&mut tracks[g.hand().index()]);
+    }
+    Ok(tracks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn easing_is_monotone_and_pinned_at_the_ends() {
+        for e in [Ease::Linear, Ease::InOut, Ease::In, Ease::Out] {
+            assert_eq!(e.apply(0.0), 0.0);
+            assert_eq!(e.apply(1.0), 1.0);
+            let mut last = 0.0;
+            for i in 1..=100 {
+                let v = e.apply(i as f32 / 100.0);
+                assert!(v >= last);
+                last = v;
+            }
+        }
+    }
+
+    #[test]
+    fn a_tap_pushes_through_its_point_and_comes_back() {
+        let g = Gesture::Tap { hand: Side::Right, at: [0.0, 0.0, 0.8], start_s: 1.0, duration_s: 1.0, hover_m: 0.05, push_m: 0.02 };
+        let [_, right] = tracks_from_gestures(&[g]).expect("valid");
+        let z = |t: f32| {
+            let s = right.sample(t);
+            let (a, b) = (s.from.expect("target"), s.to.expect("target"));
+            a.lerp(b, s.s).z
+        };
+        assert!((z(1.0) - 0.85).abs() < 1e-6);
+        assert!((z(1.45) - 0.78).abs() < 1e-6);
+        assert!((z(2.0) - 0.85).abs() < 1e-6);
+        // Before the raise the arm is at rest.
+        assert!(right.sample(0.2).to.is_none());
+    }
+
+    #[test]
+    fn a_flick_is_faster_than_two_metres_per_second() {
+        let g = Gesture::Flick { hand: Side::Left, from: [0.0, 0.0, 0.9], to: [0.3, 0.0, 0.9], start_s: 0.0, speed_mps: 3.0 };
+        let [left, _] = tracks_from_gestures(&[g]).expect("valid");
+        let keys = left.keys();
+        let (a, b) = (keys[keys.len() - 2], keys[keys.len() - 1]);
+        let speed = a.target.expect("t").distance(b.target.expect("t")) / (b.t - a.t);
+        assert!(speed >= 2.0 - 1e-4, "{speed}");
+        let slow = Gesture::Flick { hand: Side::Left, from: [0.0, 0.0, 0.9], to: [0.3, 0.0, 0.9], start_s: 0.0, speed_mps: 1.0 };
+        assert!(slow.validate().is_err());
+    }
+}

@@ -1,0 +1,244 @@
+//! The virtual camera: poses the scene at each frame's time, casts the sensor's rays,
+//! measures, and reports the frame with its ground truth.
+//!
+//! Frame `i` is taken at `t = i / fps`. Rendering is a pure function of the configuration
+//! and the frame number, so frames can be rendered in any order and on any number of
+//! threads with byte-identical results.
+
+use glam::Vec3;
+use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError};
+
+use crate::objects::Label;
+use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid};
+use crate::scene::{Scene, SceneSpec};
+use crate::sensor::SensorModel;
+use crate::truth::{HandTruth, TouchPlane, Truth};
+use crate::{Side, SimError};
+
+/// Everything the simulator needs.
+#[derive(Debug, Clone)]
+pub struct SimConfig {
+    /// The sensor.
+    pub profile: SensorProfile,
+    /// The measurement model.
+    pub sensor: SensorModel,
+    /// Rays per pixel along each axis (1: one ray through each pixel centre).
+    pub rays_per_pixel_axis: u32,
+    /// The scene.
+    pub scene: SceneSpec,
+    /// Touch planes the ground truth measures the fingertips against.
+    pub planes: Vec<TouchPlane>,
+    /// Length of the scenario, s.
+    pub duration_s: f32,
+    /// Seed of every random process.
+    pub seed: u64,
+    /// Worker threads for ray casting (0: rayon's default).
+    pub threads: usize,
+}
+
+/// The simulator.
+#[derive(Debug)]
+pub struct Simulator {
+    config: SimConfig,
+    scene: Scene,
+    caster: Caster,
+    instances: Vec<Instance>,
+    hits: Vec<Option<Hit>>,
+    pool: rayon::ThreadPool,
+}
+
+impl Simulator {
+    /// Builds the scene, the BVHs and the ray grid.
+    pub fn new(config: SimConfig) -> Result<Self, SimError> {
+        config.profile.validate()?;
+        if !(config.duration_s.is_finite() && config.duration_s > 0.0 && config.duration_s <= 3600.0) {
+            return Err(SimError::Invalid(format!("duration_s {}; expected more than 0 and at most 3600", config.duration_s)));
+        }
+        if !(1..=4).contains(&config.rays_per_pixel_axis) {
+            return Err(SimError::Invalid(format!(
+                "rays_per_pixel_axis {}; expected 1 to 4",
+                config.rays_per_pixel_axis
+            )));
+        }
+        for p in &config.planes {
+            p.validate()?;
+        }
+        let scene = Scene::build(&config.scene, config.duration_s, config.seed)?;
+        let meshes = scene.meshes().iter().map(BlasMesh::new).collect();
+        let p = &config.profile;
+        let grid = RayGrid::new(&p.intrinsics, p.width, p.height, config.rays_per_pixel_axis);
+        let hits = vec![None; grid.len()];
+        let mut caster = Caster::new(meshes, grid);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(config.threads)
+            .build()
+            .map_err(|e| SimError::Invalid(format!("thread pool of {} threads: {e}", config.threads)))?;
+        pool.install(|| caster.set_static(scene.static_instances()));
+        Ok(Self { config, scene, caster, instances: Vec::new(), hits, pool })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Number of frames in the scenario.
+    pub fn frame_count(&self) -> u64 {
+        (self.config.duration_s * self.config.profile.fps).floor() as u64
+    }
+
+    /// Time of frame `i`, s.
+    pub fn frame_time(&self, i: u64) -> f64 {
+        i as f64 / self.config.profile.fps as f64
+    }
+
+    /// A frame of the profile's size and encoding, for [`Simulator::render_into`].
+    pub fn blank_frame(&self) -> Result<DepthFrame, SimError> {
+        let p = &self.config.profile;
+        Ok(DepthFrame::new_invalid(p.width, p.height, p.encoding, p.kind)?)
+    }
+
+    /// Renders frame `i`.
+    pub fn render(&mut self, i: u64) -> Result<(DepthFrame, Truth), SimError> {
+        let mut frame = self.blank_frame()?;
+        let mut truth = Truth::default();
+        self.render_into(i, &mut frame, &mut truth)?;
+        Ok((frame, truth))
+    }
+
+    /// Poses the scene for frame `i` and prepares the caster (the per-frame set-up cost).
+    pub fn prepare(&mut self, i: u64) {
+        let t = self.frame_time(i) as f32;
+        self.scene.pose(t, &mut self.instances);
+        self.caster.prepare(&self.instances);
+    }
+
+    /// Renders frame `i` into existing buffers (no allocation once warm, except the truth's
+    /// per-hand plane distances).
+    pub fn render_into(&mut self, i: u64, frame: &mut DepthFrame, truth: &mut Truth) -> Result<(), SimError> {
+        self.prepare(i);
+        let caster = &self.caster;
+        let hits = &mut self.hits;
+        self.pool.install(|| caster.cast_all(hits));
+        self.config.sensor.measure(&self.config.profile, self.caster.grid(), &self.hits, frame)?;
+        frame.sequence = i;
+        frame.timestamp_s = self.frame_time(i);
+        self.fill_truth(i, truth);
+        Ok(())
+    }
+
+    fn fill_truth(&self, i: u64, truth: &mut Truth) {
+        let grid = self.caster.grid();
+        let spp = grid.samples_per_pixel();
+        let centre = spp / 2;
+        let n = (grid.width() * grid.height()) as usize;
+        truth.frame = i;
+        truth.time_s = self.frame_time(i);
+        truth.labels.resize(n, 0);
+        let objects = self.scene.objects();
+        let mut counts = [0u32; 5];
+        for (px, l) in truth.labels.iter_mut().enumerate() {
+            *l = match self.hits[px * spp + centre] {
+                Some(h) => objects[h.object as usize].label as u8,
+                None => Label::Background as u8,
+            };
+            counts[*l as usize] += 1;
+        }
+        truth.hands.clear();
+        let Some(user) = self.scene.user() else { return };
+        let k = &self.config.profile.intrinsics;
+        for side in Side::BOTH {
+            let palm = user.model.palm_world(&user.world, side);
+            let tip = user.model.index_tip_world(&user.world, side);
+            let label = match side {
+                Side::Left => Label::LeftHand,
+                Side::Right => Label::RightHand,
+            };
+            let tip_px = k.project(tip.to_array());
+            let in_image = tip_px.is_some_and(|[u, v]| {
+                u >= -0.5 && v >= -0.5 && u < grid.width() as f32 - 0.5 && v < grid.height() as f32 - 0.5
+            });
+            // Visible when the ray toward the fingertip first meets this hand near the tip.
+            let fingertip_visible = in_image
+                && tip.length() > 1e-3
+                && self.caster.cast_ray(Vec3::ZERO, tip.normalize()).is_some_and(|h| {
+                    objects[h.object as usize].label == label && (h.distance - tip.length()).abs() < 0.015
+                });
+            truth.hands.push(HandTruth {
+                side,
+                palm_m: palm.to_array(),
+                fingertip_m: tip.to_array(),
+                palm_px: k.project(palm.to_array()),
+                fingertip_px: tip_px,
+                visible_pixels: counts[label as usize],
+                fingertip_visible,
+                plane_distance_m: self.config.planes.iter().map(|p| p.signed_distance(tip)).collect(),
+                reached: user.reached[side.index()],
+            });
+        }
+    }
+
+    /// A [`DepthSource`] over the scenario's frames (ground truth dropped).
+    pub fn into_source(self) -> SimSource {
+        SimSource { sim: self, next: 0 }
+    }
+}
+
+/// The simulator as a frame source.
+#[derive(Debug)]
+pub struct SimSource {
+    sim: Simulator,
+    next: u64,
+}
+
+impl DepthSource for SimSource {
+    fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {
+        if self.next >= self.sim.frame_count() {
+            return Ok(None);
+        }
+        let (frame, _) = self.sim.render(self.next).map_err(|e| SourceError::Backend {
+            source_name: "sim".into(),
+            message: e.to_string(),
+        })?;
+        self.next += 1;
+        Ok(Some(frame))
+    }
+}
+
+/// The reference scene of the benchmarks and tests: one person (1.75 m, mesh detail 1.2:
+/// about 31 000 triangles) 1.4 m from a Zcam, tapping with the right hand while the left hand holds
+/// still, in a room whose back wall is 2.8 m away.
+pub fn reference_config() -> SimConfig {
+    use crate::actor::ActorSpec;
+    use crate::script::Gesture;
+    SimConfig {
+        profile: SensorProfile::zcam(),
+        sensor: SensorModel::Ideal,
+        rays_per_pixel_axis: 1,
+        scene: SceneSpec {
+            people: vec![ActorSpec {
+                body: crate::BodyParams::default(),
+                position_m: [0.0, 1.4],
+                yaw_deg: 0.0,
+                sway_m: 0.01,
+                walk: None,
+                gestures: vec![
+                    Gesture::Tap { hand: Side::Right, at: [-0.1, 0.0, 0.95], start_s: 0.5, duration_s: 0.8, hover_m: 0.06, push_m: 0.025 },
+                    Gesture::Hold { hand: Side::Left, at: [0.15, 0.05, 1.05], start_s: 0.5, duration_s: 1.0 },
+                ],
+            }],
+            room: crate::room::RoomSpec { wall_distance_m: 2.8, ..Default::default() },
+            detail: 1.2,
+            ..SceneSpec::default()
+        },
+        planes: vec![TouchPlane::at_z(1.0), TouchPlane::at_z(0.95)],
+        duration_s: 2.0,
+        seed: 1,
+        threads: 1,
+    }
+}

@@ -1,0 +1,88 @@
+//! Ground truth per frame: the user's hands and a per-pixel label image.
+//!
+//! Positions are in the camera frame (metres) and in pixels (OpenCV convention, see
+//! `vts_camera`). A [`TouchPlane`] is `n·p = d` with `n` the unit normal pointing away from
+//! the camera (toward the user); the signed distance `n·p − d` is positive while the
+//! fingertip is on the user's side and negative once it has pushed through.
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+use crate::body::Side;
+use crate::SimError;
+
+/// A virtual plane in the air.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TouchPlane {
+    /// Unit normal, pointing away from the camera.
+    pub normal: [f32; 3],
+    /// Offset `d` of `n·p = d`, metres (the distance from the camera for a plane
+    /// perpendicular to the optical axis).
+    pub offset_m: f32,
+}
+
+impl TouchPlane {
+    /// The plane perpendicular to the optical axis at distance `z_m`.
+    pub fn at_z(z_m: f32) -> Self {
+        Self { normal: [0.0, 0.0, 1.0], offset_m: z_m }
+    }
+
+    /// Checks that the plane is in front of the camera and faces away from it.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let n = Vec3::from(self.normal);
+        if !(n.is_finite() && (n.length() - 1.0).abs() < 1e-3) {
+            return Err(SimError::Invalid(format!("touch plane normal {:?}; expected a unit vector", self.normal)));
+        }
+        if n.z <= 0.1 || !(self.offset_m > 0.0) {
+            return Err(SimError::Invalid(format!(
+                "touch plane normal {:?} offset {} m; expected a plane in front of the camera facing away from it (normal z > 0.1, offset > 0)",
+                self.normal, self.offset_m
+            )));
+        }
+        Ok(())
+    }
+
+    /// Signed distance of `p` to the plane, metres (negative: pushed through).
+    pub fn signed_distance(&self, p: Vec3) -> f32 {
+        Vec3::from(self.normal).dot(p) - self.offset_m
+    }
+}
+
+/// Ground truth for one of the user's hands.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandTruth {
+    /// Which hand (the person's own side).
+    pub side: Side,
+    /// Palm centre, camera frame, m.
+    pub palm_m: [f32; 3],
+    /// Index fingertip, camera frame, m.
+    pub fingertip_m: [f32; 3],
+    /// Palm centre in pixels, when in front of the camera.
+    pub palm_px: Option<[f32; 2]>,
+    /// Index fingertip in pixels, when in front of the camera.
+    pub fingertip_px: Option<[f32; 2]>,
+    /// Pixels labelled as this hand.
+    pub visible_pixels: u32,
+    /// Whether the fingertip is inside the image and not hidden behind something else.
+    pub fingertip_visible: bool,
+    /// Signed distance of the fingertip to each touch plane, m, in the planes' order.
+    pub plane_distance_m: Vec<f32>,
+    /// Whether the arm could reach its scripted target this frame.
+    pub reached: bool,
+}
+
+/// Ground truth for one frame.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Truth {
+    /// Frame number, from 0.
+    pub frame: u64,
+    /// Time, seconds.
+    pub time_s: f64,
+    /// The user's hands (left then right); empty when the scene has no person.
+    pub hands: Vec<HandTruth>,
+    /// Per-pixel [`crate::Label`] values, row-major; not serialised with the hands (the
+    /// recording stores it as a PNG).
+    #[serde(skip)]
+    pub labels: Vec<u8>,
+}
