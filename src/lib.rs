@@ -1,1 +1,42 @@
-//! harness
+//! # vts: the harness
+//!
+//! Joins the virtual camera ([`vts_sim`]) and the tracker ([`vts_tracker`]) through the
+//! frame contract ([`vts_camera`]): [scenarios](scenario) in TOML, and [generation](generate)
+//! of recordings with their ground truth. The `vts` binary is the command line over these.
+#![deny(missing_docs)]
+
+pub mod generate;
+pub mod scenario;
+
+use std::path::PathBuf;
+
+/// What can go wrong in the harness.
+#[derive(Debug, thiserror::Error)]
+pub enum HarnessError {
+    /// A scenario file does not parse or holds an impossible value.
+    #[error("{path}:{line}:{column}: {message}")]
+    Scenario {
+        /// The scenario file (or `<built-in default>`).
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What was wrong and what was expected.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The simulator rejected the configuration.
+    #[error(transparent)]
+    Sim(#[from] vts_sim::SimError),
+    /// The camera contract rejected a frame or a recording.
+    #[error(transparent)]
+    Camera(#[from] vts_camera::CameraError),
+}

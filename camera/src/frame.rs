@@ -123,7 +123,9 @@ impl DepthEncoding {
     /// Checks the encoding's own parameters.
     pub fn validate(&self) -> Result<(), CameraError> {
         match *self {
-            DepthEncoding::Codes8 { window } => DepthWindow::new(window.near_m, window.far_m).map(|_| ()),
+            DepthEncoding::Codes8 { window } => {
+                DepthWindow::new(window.near_m, window.far_m).map(|_| ())
+            }
             DepthEncoding::Unit16 { unit_m } => {
                 if unit_m.is_finite() && unit_m > 0.0 {
                     Ok(())
@@ -208,7 +210,10 @@ impl DepthFrame {
         if samples.len() != n {
             return Err(CameraError::Samples {
                 context: "DepthFrame".into(),
-                message: format!("{} samples for {width}x{height}; expected {n}", samples.len()),
+                message: format!(
+                    "{} samples for {width}x{height}; expected {n}",
+                    samples.len()
+                ),
             });
         }
         let matches = matches!(
@@ -350,10 +355,31 @@ mod tests {
 
     #[test]
     fn mismatched_buffers_are_errors() {
-        assert!(DepthFrame::from_samples(2, 2, ZCAM, DepthKind::Radial, DepthSamples::Unit16(vec![0; 4])).is_err());
-        assert!(DepthFrame::from_samples(2, 2, ZCAM, DepthKind::Radial, DepthSamples::Codes8(vec![0; 5])).is_err());
+        assert!(DepthFrame::from_samples(
+            2,
+            2,
+            ZCAM,
+            DepthKind::Radial,
+            DepthSamples::Unit16(vec![0; 4])
+        )
+        .is_err());
+        assert!(DepthFrame::from_samples(
+            2,
+            2,
+            ZCAM,
+            DepthKind::Radial,
+            DepthSamples::Codes8(vec![0; 5])
+        )
+        .is_err());
         assert!(DepthWindow::new(3.0, 0.7).is_err());
-        let f = DepthFrame::from_samples(2, 1, ZCAM, DepthKind::Radial, DepthSamples::Codes8(vec![255, 0])).expect("ok");
+        let f = DepthFrame::from_samples(
+            2,
+            1,
+            ZCAM,
+            DepthKind::Radial,
+            DepthSamples::Codes8(vec![255, 0]),
+        )
+        .expect("ok");
         assert_eq!(f.metres(0, 0), Some(0.7));
         assert_eq!(f.metres(1, 0), None);
         assert_eq!(f.metres(2, 0), None);

@@ -68,7 +68,10 @@ impl SensorProfile {
             "kinect-v2" => Ok(Self::kinect_v2()),
             other => Err(CameraError::Invalid {
                 what: "sensor profile",
-                message: format!("unknown preset `{other}`; expected one of {:?}", Self::PRESETS),
+                message: format!(
+                    "unknown preset `{other}`; expected one of {:?}",
+                    Self::PRESETS
+                ),
             }),
         }
     }
@@ -93,9 +96,11 @@ impl SensorProfile {
             min_range_m: 0.7,
             max_range_m: 3.0,
             provenance: vec![
-                "320x240, 30 Hz, 8-bit depth, 0.7-3.0 m window: Ahn et al. 2009, sec. 2 (3DV Zcam)".into(),
+                "320x240, 30 Hz, 8-bit depth, 0.7-3.0 m window: Ahn et al. 2009, sec. 2 (3DV Zcam)"
+                    .into(),
                 "range-gated (shuttered pulse) principle: Iddan & Yahav 2001, 3DV Systems".into(),
-                "horizontal field of view 44 deg, centred principal point, no distortion: assumed".into(),
+                "horizontal field of view 44 deg, centred principal point, no distortion: assumed"
+                    .into(),
                 "samples are radial distance: assumed (time of flight measures path length)".into(),
                 "pulse 20 ns: assumed (covers the 3 m window: 2 x 3 m / c = 20 ns)".into(),
             ],
@@ -174,16 +179,27 @@ impl SensorProfile {
     /// Checks the profile's values: positive size and rate, valid encoding and intrinsics,
     /// `0 ≤ min_range < max_range`.
     pub fn validate(&self) -> Result<(), CameraError> {
-        let bad = |message: String| Err(CameraError::Invalid { what: "sensor profile", message });
+        let bad = |message: String| {
+            Err(CameraError::Invalid {
+                what: "sensor profile",
+                message,
+            })
+        };
         if self.width == 0 || self.height == 0 {
-            return bad(format!("{}: size {}x{}; expected both > 0", self.name, self.width, self.height));
+            return bad(format!(
+                "{}: size {}x{}; expected both > 0",
+                self.name, self.width, self.height
+            ));
         }
         if !(self.fps.is_finite() && self.fps > 0.0) {
             return bad(format!("{}: fps {}; expected > 0", self.name, self.fps));
         }
         let k = &self.intrinsics;
         if !(k.fx > 0.0 && k.fy > 0.0 && k.cx.is_finite() && k.cy.is_finite()) {
-            return bad(format!("{}: intrinsics {k:?}; expected fx, fy > 0", self.name));
+            return bad(format!(
+                "{}: intrinsics {k:?}; expected fx, fy > 0",
+                self.name
+            ));
         }
         if !(self.min_range_m >= 0.0 && self.min_range_m < self.max_range_m) {
             return bad(format!(
@@ -207,7 +223,9 @@ mod tests {
             p.validate().expect("valid");
             assert!(!p.provenance.is_empty());
         }
-        let err = SensorProfile::preset("zcom").expect_err("unknown").to_string();
+        let err = SensorProfile::preset("zcom")
+            .expect_err("unknown")
+            .to_string();
         assert!(err.contains("zcom") && err.contains("kinect-v2"), "{err}");
     }
 

@@ -95,13 +95,20 @@ pub fn frame_file_name(timestamp_s: f64) -> String {
 }
 
 /// Writes an 8-bit or 16-bit grey PNG whole: to `path` + `.tmp`, then renamed.
-pub fn write_png_gray(path: &Path, width: u32, height: u32, samples: &DepthSamples) -> Result<(), CameraError> {
+pub fn write_png_gray(
+    path: &Path,
+    width: u32,
+    height: u32,
+    samples: &DepthSamples,
+) -> Result<(), CameraError> {
     let tmp = path.with_extension("png.tmp");
     let file = fs::File::create(&tmp).map_err(io_err(&tmp))?;
     let mut w = BufWriter::new(file);
     let encoder = image::codecs::png::PngEncoder::new(&mut w);
     let result = match samples {
-        DepthSamples::Codes8(v) => encoder.write_image(v, width, height, image::ExtendedColorType::L8),
+        DepthSamples::Codes8(v) => {
+            encoder.write_image(v, width, height, image::ExtendedColorType::L8)
+        }
         DepthSamples::Unit16(v) => {
             let bytes: Vec<u8> = v.iter().flat_map(|s| s.to_ne_bytes()).collect();
             encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16)
@@ -117,7 +124,10 @@ pub fn write_png_gray(path: &Path, width: u32, height: u32, samples: &DepthSampl
 }
 
 /// Reads a grey PNG (8-bit or 16-bit) and checks its size against `expected` when given.
-pub fn read_png_gray(path: &Path, expected: Option<(u32, u32)>) -> Result<(u32, u32, DepthSamples), CameraError> {
+pub fn read_png_gray(
+    path: &Path,
+    expected: Option<(u32, u32)>,
+) -> Result<(u32, u32, DepthSamples), CameraError> {
     let file = fs::File::open(path).map_err(io_err(path))?;
     let png_err = |e: image::ImageError| CameraError::Png {
         path: path.to_path_buf(),
@@ -169,7 +179,10 @@ impl RecordingWriter {
             .file_name()
             .ok_or_else(|| CameraError::Invalid {
                 what: "recording folder",
-                message: format!("{}: expected a folder path with a final name", dir.display()),
+                message: format!(
+                    "{}: expected a folder path with a final name",
+                    dir.display()
+                ),
             })?
             .to_string_lossy()
             .into_owned();
@@ -203,7 +216,11 @@ impl RecordingWriter {
         let m = &self.meta;
         if (frame.width(), frame.height()) != (m.width, m.height) {
             return Err(CameraError::FrameSize {
-                context: format!("RecordingWriter {} frame {}", self.final_dir.display(), frame.sequence),
+                context: format!(
+                    "RecordingWriter {} frame {}",
+                    self.final_dir.display(),
+                    frame.sequence
+                ),
                 found_width: frame.width(),
                 found_height: frame.height(),
                 expected_width: m.width,
@@ -212,7 +229,11 @@ impl RecordingWriter {
         }
         if frame.encoding() != m.encoding || frame.kind() != m.kind {
             return Err(CameraError::Samples {
-                context: format!("RecordingWriter {} frame {}", self.final_dir.display(), frame.sequence),
+                context: format!(
+                    "RecordingWriter {} frame {}",
+                    self.final_dir.display(),
+                    frame.sequence
+                ),
                 message: format!(
                     "frame is {:?} {:?}; the recording is {:?} {:?}",
                     frame.encoding(),
@@ -265,7 +286,10 @@ pub fn replace_dir(staging: &Path, target: &Path) -> Result<(), CameraError> {
     if target.exists() {
         let old = target.with_file_name(format!(
             ".{}.old-{}",
-            target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+            target
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
             std::process::id()
         ));
         fs::rename(target, &old).map_err(io_err(target))?;
@@ -325,7 +349,9 @@ impl Recording {
             };
             let mut parts = line.split_whitespace();
             let (Some(t), Some(rel), None) = (parts.next(), parts.next(), parts.next()) else {
-                return Err(parse_err(format!("`{line}`; expected `timestamp filename`")));
+                return Err(parse_err(format!(
+                    "`{line}`; expected `timestamp filename`"
+                )));
             };
             let t: f64 = t
                 .parse()
@@ -363,7 +389,11 @@ impl Recording {
     pub fn frame(&self, i: usize) -> Result<DepthFrame, CameraError> {
         let (t, path) = self.index.get(i).ok_or_else(|| CameraError::Invalid {
             what: "frame index",
-            message: format!("{i} in {}; expected < {}", self.dir.display(), self.index.len()),
+            message: format!(
+                "{i} in {}; expected < {}",
+                self.dir.display(),
+                self.index.len()
+            ),
         })?;
         let m = &self.meta;
         let (w, h, samples) = read_png_gray(path, Some((m.width, m.height)))?;
@@ -422,17 +452,31 @@ mod tests {
     use crate::{DepthWindow, SensorProfile};
 
     fn meta_for(p: &SensorProfile) -> RecordingMeta {
-        RecordingMeta::new(&p.name, p.width, p.height, p.fps, p.intrinsics, p.kind, p.encoding)
+        RecordingMeta::new(
+            &p.name,
+            p.width,
+            p.height,
+            p.fps,
+            p.intrinsics,
+            p.kind,
+            p.encoding,
+        )
     }
 
     fn frame_for(p: &SensorProfile, seq: u64) -> DepthFrame {
         let mut f = DepthFrame::new_invalid(p.width, p.height, p.encoding, p.kind).expect("frame");
         let n = (p.width * p.height) as usize;
         match f.samples_mut() {
-            DepthSamples::Codes8(v) => v.iter_mut().enumerate().for_each(|(i, s)| *s = ((i as u64 * 7 + seq) % 256) as u8),
-            DepthSamples::Unit16(v) => v.iter_mut().enumerate().for_each(|(i, s)| *s = ((i as u64 * 977 + seq * 13) % 65536) as u16),
+            DepthSamples::Codes8(v) => v
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, s)| *s = ((i as u64 * 7 + seq) % 256) as u8),
+            DepthSamples::Unit16(v) => v
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, s)| *s = ((i as u64 * 977 + seq * 13) % 65536) as u16),
         }
-        assert_eq!(f.valid_count() <= n, true);
+        assert!(f.valid_count() <= n);
         f.sequence = seq;
         f.timestamp_s = seq as f64 / p.fps as f64;
         f
@@ -509,11 +553,17 @@ mod tests {
         let (dir, png) = one_frame_recording(tmp.path());
         let bytes = fs::read(&png).expect("read");
         fs::write(&png, &bytes[..bytes.len() / 2]).expect("truncate");
-        let err = Recording::open(&dir).expect("open").frame(0).expect_err("corrupt");
+        let err = Recording::open(&dir)
+            .expect("open")
+            .frame(0)
+            .expect_err("corrupt");
         assert!(matches!(err, CameraError::Png { .. }), "{err:?}");
         assert!(err.to_string().contains("0.000000.png"), "{err}");
         fs::write(&png, b"not a png at all").expect("garbage");
-        let err = Recording::open(&dir).expect("open").frame(0).expect_err("corrupt");
+        let err = Recording::open(&dir)
+            .expect("open")
+            .frame(0)
+            .expect_err("corrupt");
         assert!(err.to_string().contains("0.000000.png"), "{err}");
     }
 
@@ -522,10 +572,16 @@ mod tests {
         let tmp = tempfile::tempdir().expect("tmp");
         let (dir, png) = one_frame_recording(tmp.path());
         write_png_gray(&png, 10, 5, &DepthSamples::Codes8(vec![1; 50])).expect("write");
-        let err = Recording::open(&dir).expect("open").frame(0).expect_err("size");
+        let err = Recording::open(&dir)
+            .expect("open")
+            .frame(0)
+            .expect_err("size");
         let msg = err.to_string();
         assert!(matches!(err, CameraError::FrameSize { .. }));
-        assert!(msg.contains("0.000000.png") && msg.contains("10x5") && msg.contains("320x240"), "{msg}");
+        assert!(
+            msg.contains("0.000000.png") && msg.contains("10x5") && msg.contains("320x240"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -533,7 +589,10 @@ mod tests {
         let tmp = tempfile::tempdir().expect("tmp");
         let (dir, png) = one_frame_recording(tmp.path());
         write_png_gray(&png, 320, 240, &DepthSamples::Unit16(vec![1; 320 * 240])).expect("write");
-        let err = Recording::open(&dir).expect("open").frame(0).expect_err("format");
+        let err = Recording::open(&dir)
+            .expect("open")
+            .frame(0)
+            .expect_err("format");
         assert!(matches!(err, CameraError::PixelFormat { .. }), "{err:?}");
     }
 

@@ -89,14 +89,23 @@ impl Actor {
             )));
         }
         if !(0.0..=0.2).contains(&spec.sway_m) {
-            return Err(SimError::Invalid(format!("person sway_m {}; expected 0 to 0.2", spec.sway_m)));
+            return Err(SimError::Invalid(format!(
+                "person sway_m {}; expected 0 to 0.2",
+                spec.sway_m
+            )));
         }
         if let Some(w) = &spec.walk {
             if !(w.speed_mps.is_finite() && w.speed_mps > 0.05 && w.speed_mps < 4.0) {
-                return Err(SimError::Invalid(format!("walk speed_mps {}; expected 0.05 to 4", w.speed_mps)));
+                return Err(SimError::Invalid(format!(
+                    "walk speed_mps {}; expected 0.05 to 4",
+                    w.speed_mps
+                )));
             }
-            if w.to_m[1] <= 0.2 || !(w.start_s >= 0.0) {
-                return Err(SimError::Invalid(format!("walk to_m {:?} start_s {}; expected z > 0.2, start >= 0", w.to_m, w.start_s)));
+            if w.to_m[1] <= 0.2 || w.start_s.is_nan() || w.start_s < 0.0 {
+                return Err(SimError::Invalid(format!(
+                    "walk to_m {:?} start_s {}; expected z > 0.2, start >= 0",
+                    w.to_m, w.start_s
+                )));
             }
         }
         let model = BodyModel::new(spec.body, detail)?;
@@ -108,12 +117,26 @@ impl Actor {
         for side in Side::BOTH {
             model.set_hand(&mut local, side, &open);
         }
-        model.skeleton.forward(Affine3A::IDENTITY, &local, &mut world);
+        model
+            .skeleton
+            .forward(Affine3A::IDENTITY, &local, &mut world);
         let mut rest_effectors = [[Vec3::ZERO; 2]; 2];
         for side in Side::BOTH {
-            rest_effectors[side.index()] = [model.palm_world(&world, side), model.index_tip_world(&world, side)];
+            rest_effectors[side.index()] = [
+                model.palm_world(&world, side),
+                model.index_tip_world(&world, side),
+            ];
         }
-        Ok(Self { spec, model, tracks, local, world, rest_effectors, floor_y, reached: [true; 2] })
+        Ok(Self {
+            spec,
+            model,
+            tracks,
+            local,
+            world,
+            rest_effectors,
+            floor_y,
+            reached: [true; 2],
+        })
     }
 
     /// Root (pelvis) frame at time `t`: position, heading, sway, walk.
@@ -137,12 +160,20 @@ impl Actor {
         let sx = s.sway_m * (0.7 * t * std::f32::consts::TAU * 0.23).sin();
         let sz = s.sway_m * 0.6 * (t * std::f32::consts::TAU * 0.17 + 1.0).sin();
         let y = self.floor_y - self.model.dims.pelvis_height;
-        Affine3A::from_rotation_translation(facing_camera() * Quat::from_rotation_y(yaw), Vec3::new(x + sx, y, z + sz))
+        Affine3A::from_rotation_translation(
+            facing_camera() * Quat::from_rotation_y(yaw),
+            Vec3::new(x + sx, y, z + sz),
+        )
     }
 
     fn walk_phase(&self, t: f32) -> Option<f32> {
         let w = self.spec.walk.as_ref()?;
-        let len = Vec3::new(w.to_m[0] - self.spec.position_m[0], 0.0, w.to_m[1] - self.spec.position_m[1]).length();
+        let len = Vec3::new(
+            w.to_m[0] - self.spec.position_m[0],
+            0.0,
+            w.to_m[1] - self.spec.position_m[1],
+        )
+        .length();
         let walked = (t - w.start_s) * w.speed_mps;
         (walked > 0.0 && walked < len).then(|| walked / 1.4 * std::f32::consts::TAU)
     }
@@ -162,7 +193,8 @@ impl Actor {
                 let sgn = if side == Side::Left { 1.0 } else { -1.0 };
                 let swing = 0.35 * (phase).sin() * sgn;
                 self.local[j.hip[side.index()]] = Quat::from_rotation_x(-swing);
-                self.local[j.knee[side.index()]] = Quat::from_rotation_x(0.4 * (0.5 + 0.5 * (phase + sgn * 1.2).sin()));
+                self.local[j.knee[side.index()]] =
+                    Quat::from_rotation_x(0.4 * (0.5 + 0.5 * (phase + sgn * 1.2).sin()));
                 self.local[j.shoulder[side.index()]] = Quat::from_rotation_x(0.25 * swing);
             }
         }
@@ -198,15 +230,29 @@ impl Actor {
             let reach_dir = (target - shoulder).normalize_or(root_rot * Vec3::Z);
             let facing = |f: Facing| -> Quat {
                 let (fingers, palm) = match f {
-                    Facing::Forward => ((root_rot * Vec3::Z + reach_dir).normalize_or(reach_dir), root_rot * Vec3::NEG_Y),
+                    Facing::Forward => (
+                        (root_rot * Vec3::Z + reach_dir).normalize_or(reach_dir),
+                        root_rot * Vec3::NEG_Y,
+                    ),
                     Facing::PalmForward => (root_rot * Vec3::Y, root_rot * Vec3::Z),
-                    Facing::Rest => (root_rot * Vec3::NEG_Y, root_rot * Vec3::new(-side.sign(), 0.0, 0.0)),
+                    Facing::Rest => (
+                        root_rot * Vec3::NEG_Y,
+                        root_rot * Vec3::new(-side.sign(), 0.0, 0.0),
+                    ),
                 };
                 hand_rotation(fingers, palm)
             };
             let q = facing(s.facings.0).slerp(facing(s.facings.1), s.s);
             let pole = root_rot * Vec3::new(side.sign() * 0.6, -1.0, -0.4);
-            self.reached[si] = m.reach(&mut self.local, &self.world, side, target, s.effector, q, pole);
+            self.reached[si] = m.reach(
+                &mut self.local,
+                &self.world,
+                side,
+                target,
+                s.effector,
+                q,
+                pole,
+            );
         }
         m.skeleton.forward(root, &self.local, &mut self.world);
     }

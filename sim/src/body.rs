@@ -85,16 +85,26 @@ impl BodyParams {
     pub fn validate(&self) -> Result<(), SimError> {
         let h = self.height_m;
         let bad = |what: &str, v: f32, range: &str| {
-            Err(SimError::Invalid(format!("body {what} {v} m; expected {range}")))
+            Err(SimError::Invalid(format!(
+                "body {what} {v} m; expected {range}"
+            )))
         };
         if !(0.9..=2.3).contains(&h) {
             return bad("height", h, "0.9 to 2.3");
         }
         if !(0.15 * h..=0.35 * h).contains(&self.shoulder_width_m) {
-            return bad("shoulder width", self.shoulder_width_m, "0.15 to 0.35 of the height");
+            return bad(
+                "shoulder width",
+                self.shoulder_width_m,
+                "0.15 to 0.35 of the height",
+            );
         }
         if !(0.07 * h..=0.14 * h).contains(&self.hand_length_m) {
-            return bad("hand length", self.hand_length_m, "0.07 to 0.14 of the height");
+            return bad(
+                "hand length",
+                self.hand_length_m,
+                "0.07 to 0.14 of the height",
+            );
         }
         Ok(())
     }
@@ -182,7 +192,13 @@ pub struct BodyModel {
 
 /// Finger proportions: (length as a fraction of hand length, radius as a fraction of hand
 /// length), thumb first.
-const FINGERS: [(f32, f32); 5] = [(0.36, 0.056), (0.40, 0.047), (0.45, 0.048), (0.42, 0.045), (0.33, 0.040)];
+const FINGERS: [(f32, f32); 5] = [
+    (0.36, 0.056),
+    (0.40, 0.047),
+    (0.45, 0.048),
+    (0.42, 0.045),
+    (0.33, 0.040),
+];
 /// Bone split of each finger, proximal to distal.
 const PHALANX_SPLIT: [f32; 3] = [0.48, 0.30, 0.22];
 
@@ -198,7 +214,9 @@ impl BodyModel {
     pub fn new(params: BodyParams, detail: f32) -> Result<Self, SimError> {
         params.validate()?;
         if !(0.1..=4.0).contains(&detail) {
-            return Err(SimError::Invalid(format!("mesh detail {detail}; expected 0.1 to 4")));
+            return Err(SimError::Invalid(format!(
+                "mesh detail {detail}; expected 0.1 to 4"
+            )));
         }
         let n = |base: usize| ((base as f32 * detail).round() as usize).max(4);
         let h = params.height_m;
@@ -218,15 +236,26 @@ impl BodyModel {
         let mut j = JointIds::default();
         let id = Quat::IDENTITY;
         let mut seg = |name: String, joint: usize, mesh: Mesh, part: Part| {
-            segs.push(Segment { name, joint, mesh, part })
+            segs.push(Segment {
+                name,
+                joint,
+                mesh,
+                part,
+            })
         };
 
         j.pelvis = sk.add("pelvis", None, Vec3::ZERO, id);
         seg(
             "pelvis".into(),
             j.pelvis,
-            Mesh::superellipsoid(Vec3::new(0.095 * h, 0.065 * h, 0.058 * h), 0.6, 0.7, n(40), n(20))
-                .transformed(Affine3A::from_translation(Vec3::new(0.0, -0.005 * h, 0.0))),
+            Mesh::superellipsoid(
+                Vec3::new(0.095 * h, 0.065 * h, 0.058 * h),
+                0.6,
+                0.7,
+                n(40),
+                n(20),
+            )
+            .transformed(Affine3A::from_translation(Vec3::new(0.0, -0.005 * h, 0.0))),
             Part::Body,
         );
         j.spine = sk.add("spine", Some(j.pelvis), Vec3::new(0.0, spine_y, 0.0), id);
@@ -234,18 +263,48 @@ impl BodyModel {
         seg(
             "torso".into(),
             j.spine,
-            Mesh::superellipsoid(Vec3::new(0.44 * sw, torso_len / 2.0, 0.062 * h), 0.55, 0.65, n(56), n(30))
-                .transformed(Affine3A::from_translation(Vec3::new(0.0, torso_len / 2.0, 0.0))),
+            Mesh::superellipsoid(
+                Vec3::new(0.44 * sw, torso_len / 2.0, 0.062 * h),
+                0.55,
+                0.65,
+                n(56),
+                n(30),
+            )
+            .transformed(Affine3A::from_translation(Vec3::new(
+                0.0,
+                torso_len / 2.0,
+                0.0,
+            ))),
             Part::Body,
         );
-        j.neck = sk.add("neck", Some(j.spine), Vec3::new(0.0, shoulder_y - spine_y, -0.005 * h), id);
-        seg("neck".into(), j.neck, Mesh::capsule(0.045 * h, 0.03 * h, 0.028 * h, n(24), n(5)), Part::Body);
+        j.neck = sk.add(
+            "neck",
+            Some(j.spine),
+            Vec3::new(0.0, shoulder_y - spine_y, -0.005 * h),
+            id,
+        );
+        seg(
+            "neck".into(),
+            j.neck,
+            Mesh::capsule(0.045 * h, 0.03 * h, 0.028 * h, n(24), n(5)),
+            Part::Body,
+        );
         j.head = sk.add("head", Some(j.neck), Vec3::new(0.0, 0.055 * h, 0.0), id);
         seg(
             "head".into(),
             j.head,
-            Mesh::superellipsoid(Vec3::new(0.045 * h, 0.066 * h, 0.056 * h), 0.9, 0.9, n(40), n(24))
-                .transformed(Affine3A::from_translation(Vec3::new(0.0, 0.055 * h, 0.008 * h))),
+            Mesh::superellipsoid(
+                Vec3::new(0.045 * h, 0.066 * h, 0.056 * h),
+                0.9,
+                0.9,
+                n(40),
+                n(24),
+            )
+            .transformed(Affine3A::from_translation(Vec3::new(
+                0.0,
+                0.055 * h,
+                0.008 * h,
+            ))),
             Part::Body,
         );
 
@@ -256,15 +315,39 @@ impl BodyModel {
             let sh = sk.add(
                 &format!("{pre}_shoulder"),
                 Some(j.spine),
-                Vec3::new(s * (sw / 2.0 - 0.022 * h), shoulder_y - spine_y - 0.012 * h, 0.0),
+                Vec3::new(
+                    s * (sw / 2.0 - 0.022 * h),
+                    shoulder_y - spine_y - 0.012 * h,
+                    0.0,
+                ),
                 id,
             );
             j.shoulder[si] = sh;
-            seg(format!("{pre}_upper_arm"), sh, limb(upper_arm, 0.027 * h, 0.021 * h, n(28), n(7)), Part::Body);
-            let el = sk.add(&format!("{pre}_elbow"), Some(sh), Vec3::new(0.0, -upper_arm, 0.0), id);
+            seg(
+                format!("{pre}_upper_arm"),
+                sh,
+                limb(upper_arm, 0.027 * h, 0.021 * h, n(28), n(7)),
+                Part::Body,
+            );
+            let el = sk.add(
+                &format!("{pre}_elbow"),
+                Some(sh),
+                Vec3::new(0.0, -upper_arm, 0.0),
+                id,
+            );
             j.elbow[si] = el;
-            seg(format!("{pre}_forearm"), el, limb(forearm, 0.02 * h, 0.0145 * h, n(28), n(7)), Part::Body);
-            let wr = sk.add(&format!("{pre}_wrist"), Some(el), Vec3::new(0.0, -forearm, 0.0), id);
+            seg(
+                format!("{pre}_forearm"),
+                el,
+                limb(forearm, 0.02 * h, 0.0145 * h, n(28), n(7)),
+                Part::Body,
+            );
+            let wr = sk.add(
+                &format!("{pre}_wrist"),
+                Some(el),
+                Vec3::new(0.0, -forearm, 0.0),
+                id,
+            );
             j.wrist[si] = wr;
             seg(
                 format!("{pre}_palm"),
@@ -276,13 +359,21 @@ impl BodyModel {
                     n(32),
                     n(16),
                 )
-                .transformed(Affine3A::from_translation(Vec3::new(0.0, -palm_length / 2.0, 0.0))),
+                .transformed(Affine3A::from_translation(Vec3::new(
+                    0.0,
+                    -palm_length / 2.0,
+                    0.0,
+                ))),
                 Part::Hand(side),
             );
             for (f, &(len_frac, r_frac)) in FINGERS.iter().enumerate() {
                 let (base, rest) = if f == 0 {
                     (
-                        Vec3::new(s * 0.36 * palm_width, -0.22 * palm_length, 0.25 * palm_thick),
+                        Vec3::new(
+                            s * 0.36 * palm_width,
+                            -0.22 * palm_length,
+                            0.25 * palm_thick,
+                        ),
                         Quat::from_rotation_z(s * 0.55) * Quat::from_rotation_y(-s * 0.9),
                     )
                 } else {
@@ -294,12 +385,16 @@ impl BodyModel {
                 let r = r_frac * hl;
                 let mut parent = wr;
                 let mut offset = base;
-                for k in 0..3 {
-                    let bone = PHALANX_SPLIT[k] * len;
+                for (k, split) in PHALANX_SPLIT.iter().enumerate() {
+                    let bone = split * len;
                     let r0 = r * (1.0 - 0.08 * k as f32);
                     let r1 = r * (1.0 - 0.08 * (k + 1) as f32);
                     // The distal bone ends in its cap, so its joint-to-tip length is bone.
-                    let mesh_len = if k == 2 { (bone - r1).max(0.2 * bone) } else { bone };
+                    let mesh_len = if k == 2 {
+                        (bone - r1).max(0.2 * bone)
+                    } else {
+                        bone
+                    };
                     let jt = sk.add(
                         &format!("{pre}_finger{f}_{k}"),
                         Some(parent),
@@ -307,26 +402,66 @@ impl BodyModel {
                         if k == 0 { rest } else { id },
                     );
                     j.finger[si][f][k] = jt;
-                    seg(format!("{pre}_finger{f}_{k}"), jt, limb(mesh_len, r0, r1, n(14), n(4)), Part::Hand(side));
+                    seg(
+                        format!("{pre}_finger{f}_{k}"),
+                        jt,
+                        limb(mesh_len, r0, r1, n(14), n(4)),
+                        Part::Hand(side),
+                    );
                     parent = jt;
                     offset = Vec3::new(0.0, -bone, 0.0);
                 }
             }
-            let hip = sk.add(&format!("{pre}_hip"), Some(j.pelvis), Vec3::new(s * 0.05 * h, -0.03 * h, 0.0), id);
+            let hip = sk.add(
+                &format!("{pre}_hip"),
+                Some(j.pelvis),
+                Vec3::new(s * 0.05 * h, -0.03 * h, 0.0),
+                id,
+            );
             j.hip[si] = hip;
             let thigh = 0.245 * h;
             let shank = 0.246 * h;
-            seg(format!("{pre}_thigh"), hip, limb(thigh, 0.045 * h, 0.03 * h, n(28), n(6)), Part::Body);
-            let knee = sk.add(&format!("{pre}_knee"), Some(hip), Vec3::new(0.0, -thigh, 0.0), id);
+            seg(
+                format!("{pre}_thigh"),
+                hip,
+                limb(thigh, 0.045 * h, 0.03 * h, n(28), n(6)),
+                Part::Body,
+            );
+            let knee = sk.add(
+                &format!("{pre}_knee"),
+                Some(hip),
+                Vec3::new(0.0, -thigh, 0.0),
+                id,
+            );
             j.knee[si] = knee;
-            seg(format!("{pre}_shank"), knee, limb(shank, 0.029 * h, 0.02 * h, n(24), n(6)), Part::Body);
-            let ankle = sk.add(&format!("{pre}_ankle"), Some(knee), Vec3::new(0.0, -shank, 0.0), id);
+            seg(
+                format!("{pre}_shank"),
+                knee,
+                limb(shank, 0.029 * h, 0.02 * h, n(24), n(6)),
+                Part::Body,
+            );
+            let ankle = sk.add(
+                &format!("{pre}_ankle"),
+                Some(knee),
+                Vec3::new(0.0, -shank, 0.0),
+                id,
+            );
             j.ankle[si] = ankle;
             seg(
                 format!("{pre}_foot"),
                 ankle,
-                Mesh::superellipsoid(Vec3::new(0.03 * h, 0.02 * h, 0.07 * h), 0.5, 0.8, n(20), n(10))
-                    .transformed(Affine3A::from_translation(Vec3::new(0.0, -0.019 * h, 0.04 * h))),
+                Mesh::superellipsoid(
+                    Vec3::new(0.03 * h, 0.02 * h, 0.07 * h),
+                    0.5,
+                    0.8,
+                    n(20),
+                    n(10),
+                )
+                .transformed(Affine3A::from_translation(Vec3::new(
+                    0.0,
+                    -0.019 * h,
+                    0.04 * h,
+                ))),
                 Part::Body,
             );
         }
@@ -395,8 +530,11 @@ impl BodyModel {
 
     /// The palm centre in world coordinates.
     pub fn palm_world(&self, world: &[Affine3A], side: Side) -> Vec3 {
-        world[self.joints.wrist[side.index()]]
-            .transform_point3(Vec3::new(0.0, -self.dims.palm_length / 2.0, 0.0))
+        world[self.joints.wrist[side.index()]].transform_point3(Vec3::new(
+            0.0,
+            -self.dims.palm_length / 2.0,
+            0.0,
+        ))
     }
 
     /// Inverse kinematics for one arm: sets the shoulder, elbow and wrist rotations in
@@ -416,12 +554,22 @@ impl BodyModel {
         pole: Vec3,
     ) -> bool {
         let si = side.index();
-        let (sh, el, wr) = (self.joints.shoulder[si], self.joints.elbow[si], self.joints.wrist[si]);
+        let (sh, el, wr) = (
+            self.joints.shoulder[si],
+            self.joints.elbow[si],
+            self.joints.wrist[si],
+        );
         let spine = world[self.joints.spine];
         let spine_rot = Quat::from_mat3(&Mat3::from(spine.matrix3));
-        let shoulder_pos = Vec3::from(spine.transform_point3(self.skeleton.joints[sh].offset));
+        let shoulder_pos = spine.transform_point3(self.skeleton.joints[sh].offset);
         let wrist_target = target - hand_world * self.effector_in_wrist(local, side, effector);
-        let sol = two_bone(shoulder_pos, wrist_target, self.dims.upper_arm, self.dims.forearm, pole);
+        let sol = two_bone(
+            shoulder_pos,
+            wrist_target,
+            self.dims.upper_arm,
+            self.dims.forearm,
+            pole,
+        );
         let down = Vec3::NEG_Y;
         let upper_dir = (sol.elbow - shoulder_pos).normalize_or(spine_rot * down);
         let fore_dir = (sol.wrist - sol.elbow).normalize_or(upper_dir);
@@ -472,33 +620,71 @@ mod tests {
         assert!((hi - 1.75).abs() < 0.05, "top {hi}");
         assert!(lo.abs() < 0.05, "bottom {lo}");
         // Hand length: wrist to the middle fingertip in the rest pose (straight fingers).
-        let hand = BodyModel::new(BodyParams { hand_length_m: 0.21, ..BodyParams::default() }, 0.5).expect("body");
+        let hand = BodyModel::new(
+            BodyParams {
+                hand_length_m: 0.21,
+                ..BodyParams::default()
+            },
+            0.5,
+        )
+        .expect("body");
         let mut local = hand.rest_pose();
-        let straight = HandPose { flex: [[0.0; 3]; 5], spread: [0.0; 5] };
+        let straight = HandPose {
+            flex: [[0.0; 3]; 5],
+            spread: [0.0; 5],
+        };
         hand.set_hand(&mut local, Side::Left, &straight);
         let mut w = vec![Affine3A::IDENTITY; hand.skeleton.len()];
         hand.skeleton.forward(Affine3A::IDENTITY, &local, &mut w);
         let wrist = Vec3::from(w[hand.joints.wrist[0]].translation);
         let mid_distal = w[hand.joints.finger[0][2][2]];
-        let tip = mid_distal.transform_point3(Vec3::new(0.0, -PHALANX_SPLIT[2] * FINGERS[2].0 * 0.21, 0.0));
-        assert!(((wrist - tip).length() - 0.21).abs() < 0.01, "{}", (wrist - tip).length());
+        let tip = mid_distal.transform_point3(Vec3::new(
+            0.0,
+            -PHALANX_SPLIT[2] * FINGERS[2].0 * 0.21,
+            0.0,
+        ));
+        assert!(
+            ((wrist - tip).length() - 0.21).abs() < 0.01,
+            "{}",
+            (wrist - tip).length()
+        );
     }
 
     #[test]
     fn reach_puts_the_fingertip_on_the_target() {
         let b = BodyModel::new(BodyParams::default(), 0.5).expect("body");
         let mut local = b.rest_pose();
-        b.set_hand(&mut local, Side::Right, &HandPose::from_shape(HandShape::Point));
+        b.set_hand(
+            &mut local,
+            Side::Right,
+            &HandPose::from_shape(HandShape::Point),
+        );
         let mut world = vec![Affine3A::IDENTITY; b.skeleton.len()];
         let root = Affine3A::IDENTITY;
         b.skeleton.forward(root, &local, &mut world);
         let target = Vec3::new(-0.15, 0.25, 0.45);
         let q = hand_rotation(Vec3::Z, Vec3::NEG_Y);
-        assert!(b.reach(&mut local, &world, Side::Right, target, Effector::IndexTip, q, Vec3::new(-1.0, -1.0, 0.0)));
+        assert!(b.reach(
+            &mut local,
+            &world,
+            Side::Right,
+            target,
+            Effector::IndexTip,
+            q,
+            Vec3::new(-1.0, -1.0, 0.0)
+        ));
         b.skeleton.forward(root, &local, &mut world);
         let tip = b.index_tip_world(&world, Side::Right);
         assert!((tip - target).length() < 1e-4, "{tip} vs {target}");
         // Out of reach: reported, and the arm points at the target.
-        assert!(!b.reach(&mut local, &world, Side::Right, Vec3::new(0.0, 0.3, 3.0), Effector::Palm, q, Vec3::NEG_Y));
+        assert!(!b.reach(
+            &mut local,
+            &world,
+            Side::Right,
+            Vec3::new(0.0, 0.3, 3.0),
+            Effector::Palm,
+            q,
+            Vec3::NEG_Y
+        ));
     }
 }

@@ -32,7 +32,11 @@ pub fn two_bone(root: Vec3, target: Vec3, a: f32, b: f32, pole: Vec3) -> TwoBone
     let v = v.normalize();
     let elbow = root + a * (cos_a * u + sin_a * v);
     let wrist = root + d * u;
-    TwoBone { elbow, wrist, reached }
+    TwoBone {
+        elbow,
+        wrist,
+        reached,
+    }
 }
 
 #[cfg(test)]

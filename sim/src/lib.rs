@@ -1,7 +1,7 @@
 //! # vts-sim: the virtual time-of-flight camera
 //!
-//! Builds a scene (a [room](room), [people](actor) made of rigid mesh segments under a
-//! [skeleton](skeleton) with [two-bone IK](ik), [props](props) simulated with rapier3d),
+//! Builds a scene (a [`room`], [people](actor) made of rigid mesh segments under a
+//! [`skeleton`] with [two-bone IK](ik), [`props`] simulated with rapier3d),
 //! animates it from [motion scripts](script), casts one ray per sensor sample with obvhs
 //! ([raycast]), turns the hits into samples with a [sensor model](sensor) and reports each
 //! [`vts_camera::DepthFrame`] with its [ground truth](truth).

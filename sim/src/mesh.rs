@@ -40,14 +40,22 @@ impl Mesh {
     pub fn append(&mut self, other: &Mesh) {
         let base = self.positions.len() as u32;
         self.positions.extend_from_slice(&other.positions);
-        self.triangles
-            .extend(other.triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        self.triangles.extend(
+            other
+                .triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
     }
 
     /// This mesh with every vertex mapped by `m`.
     pub fn transformed(&self, m: Affine3A) -> Mesh {
         Mesh {
-            positions: self.positions.iter().map(|&p| m.transform_point3(p)).collect(),
+            positions: self
+                .positions
+                .iter()
+                .map(|&p| m.transform_point3(p))
+                .collect(),
             triangles: self.triangles.clone(),
         }
     }
@@ -55,7 +63,11 @@ impl Mesh {
     /// Axis-aligned bounds `(min, max)`; `None` for an empty mesh.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         let first = *self.positions.first()?;
-        Some(self.positions.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))))
+        Some(
+            self.positions
+                .iter()
+                .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
+        )
     }
 
     /// A surface of revolution about the +Y axis. `profile` lists `(y, radius)` from the
@@ -89,7 +101,8 @@ impl Mesh {
             }
         }
         for j in 0..segments {
-            m.triangles.push([top, idx(rings - 1, j), idx(rings - 1, j + 1)]);
+            m.triangles
+                .push([top, idx(rings - 1, j), idx(rings - 1, j + 1)]);
         }
         m
     }
@@ -130,7 +143,13 @@ impl Mesh {
     /// A superellipsoid centred at the origin with half extents `half`, its poles on ±Y.
     /// `e_lat` and `e_lon` are the shape exponents: 1 gives an ellipsoid, smaller values
     /// a box with rounded edges.
-    pub fn superellipsoid(half: Vec3, e_lat: f32, e_lon: f32, segments: usize, rings: usize) -> Mesh {
+    pub fn superellipsoid(
+        half: Vec3,
+        e_lat: f32,
+        e_lon: f32,
+        segments: usize,
+        rings: usize,
+    ) -> Mesh {
         let f = |c: f32, e: f32| c.signum() * c.abs().powf(e);
         let rings = rings.max(3);
         let mut profile_y = Vec::with_capacity(rings + 1);
@@ -144,7 +163,11 @@ impl Mesh {
         for &(y, rc) in &profile_y[1..rings] {
             for j in 0..segments {
                 let (c, s) = ring_dir(j, segments);
-                m.positions.push(Vec3::new(half.x * rc * f(c, e_lon), y, -half.z * rc * f(s, e_lon)));
+                m.positions.push(Vec3::new(
+                    half.x * rc * f(c, e_lon),
+                    y,
+                    -half.z * rc * f(s, e_lon),
+                ));
             }
         }
         let top = m.positions.len() as u32;
@@ -163,7 +186,8 @@ impl Mesh {
             }
         }
         for j in 0..segments {
-            m.triangles.push([top, idx(inner - 1, j), idx(inner - 1, j + 1)]);
+            m.triangles
+                .push([top, idx(inner - 1, j), idx(inner - 1, j + 1)]);
         }
         m
     }
@@ -173,7 +197,8 @@ impl Mesh {
         let mut m = Mesh::default();
         for i in 0..8u32 {
             let s = |bit: u32| if i & bit != 0 { 1.0 } else { -1.0 };
-            m.positions.push(Vec3::new(s(1) * half.x, s(2) * half.y, s(4) * half.z));
+            m.positions
+                .push(Vec3::new(s(1) * half.x, s(2) * half.y, s(4) * half.z));
         }
         // Faces as quads (outward, counter-clockwise).
         let quads: [[u32; 4]; 6] = [
@@ -219,7 +244,10 @@ mod tests {
                 *edges.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
             }
         }
-        assert!(edges.values().all(|&v| v == 0), "open or inconsistently wound mesh");
+        assert!(
+            edges.values().all(|&v| v == 0),
+            "open or inconsistently wound mesh"
+        );
     }
 
     /// Signed volume by the divergence theorem; positive for outward winding.
@@ -238,7 +266,11 @@ mod tests {
         let cap = Mesh::capsule(0.1, 0.02, 0.02, 48, 12);
         assert_closed(&cap);
         let exact = pi * 0.02f32.powi(2) * 0.1 + 4.0 / 3.0 * pi * 0.02f32.powi(3);
-        assert!((volume(&cap) - exact).abs() / exact < 0.02, "{} vs {exact}", volume(&cap));
+        assert!(
+            (volume(&cap) - exact).abs() / exact < 0.02,
+            "{} vs {exact}",
+            volume(&cap)
+        );
         let (lo, hi) = cap.bounds().expect("bounds");
         assert!((lo.y + 0.02).abs() < 1e-6 && (hi.y - 0.12).abs() < 1e-6);
 

@@ -64,17 +64,30 @@ impl PropSpec {
     /// Checks sizes and times.
     pub fn validate(&self) -> Result<(), SimError> {
         let ok = match self.shape {
-            PropShape::Ball { radius_m } => radius_m.is_finite() && radius_m > 0.005 && radius_m < 1.0,
-            PropShape::Box { half_extents_m } => half_extents_m.iter().all(|h| h.is_finite() && *h > 0.005 && *h < 1.0),
+            PropShape::Ball { radius_m } => {
+                radius_m.is_finite() && radius_m > 0.005 && radius_m < 1.0
+            }
+            PropShape::Box { half_extents_m } => half_extents_m
+                .iter()
+                .all(|h| h.is_finite() && *h > 0.005 && *h < 1.0),
         };
         if !ok {
-            return Err(SimError::Invalid(format!("prop size {:?}; expected 5 mm to 1 m", self.shape)));
+            return Err(SimError::Invalid(format!(
+                "prop size {:?}; expected 5 mm to 1 m",
+                self.shape
+            )));
         }
         if !(self.start_s.is_finite() && self.start_s >= 0.0) {
-            return Err(SimError::Invalid(format!("prop start_s {}; expected >= 0", self.start_s)));
+            return Err(SimError::Invalid(format!(
+                "prop start_s {}; expected >= 0",
+                self.start_s
+            )));
         }
         if !(0.0..=1.0).contains(&self.restitution) {
-            return Err(SimError::Invalid(format!("prop restitution {}; expected 0 to 1", self.restitution)));
+            return Err(SimError::Invalid(format!(
+                "prop restitution {}; expected 0 to 1",
+                self.restitution
+            )));
         }
         Ok(())
     }
@@ -110,7 +123,10 @@ impl PropTrajectory {
         let f = (x - i as f32).clamp(0.0, 1.0);
         let (p0, q0) = self.poses[i];
         let (p1, q1) = self.poses[j];
-        Some(Affine3A::from_rotation_translation(q0.slerp(q1, f), p0.lerp(p1, f)))
+        Some(Affine3A::from_rotation_translation(
+            q0.slerp(q1, f),
+            p0.lerp(p1, f),
+        ))
     }
 }
 
@@ -147,12 +163,21 @@ pub fn simulate(props: &[PropSpec], room: &RoomSpec, end_s: f32) -> Vec<PropTraj
     }
     if let Some(d) = &room.desk {
         world.insert(
-            RigidBodyBuilder::fixed().translation(Vector::new(0.0, floor_y - d.height_m + 0.015, d.distance_m)),
+            RigidBodyBuilder::fixed().translation(Vector::new(
+                0.0,
+                floor_y - d.height_m + 0.015,
+                d.distance_m,
+            )),
             ColliderBuilder::cuboid(d.width_m / 2.0, 0.015, d.depth_m / 2.0),
         );
     }
-    let mut trajectories: Vec<PropTrajectory> =
-        props.iter().map(|p| PropTrajectory { start_s: p.start_s, poses: Vec::new() }).collect();
+    let mut trajectories: Vec<PropTrajectory> = props
+        .iter()
+        .map(|p| PropTrajectory {
+            start_s: p.start_s,
+            poses: Vec::new(),
+        })
+        .collect();
     let mut handles: Vec<Option<RigidBodyHandle>> = vec![None; props.len()];
     let steps = ((end_s / PHYSICS_DT).ceil() as usize) + 2;
     for step in 0..steps {
@@ -161,7 +186,9 @@ pub fn simulate(props: &[PropSpec], room: &RoomSpec, end_s: f32) -> Vec<PropTraj
             if handles[i].is_none() && t + 0.5 * PHYSICS_DT >= p.start_s {
                 let collider = match p.shape {
                     PropShape::Ball { radius_m } => ColliderBuilder::ball(radius_m),
-                    PropShape::Box { half_extents_m: h } => ColliderBuilder::cuboid(h[0], h[1], h[2]),
+                    PropShape::Box { half_extents_m: h } => {
+                        ColliderBuilder::cuboid(h[0], h[1], h[2])
+                    }
                 }
                 .restitution(p.restitution)
                 .density(300.0);
@@ -181,9 +208,10 @@ pub fn simulate(props: &[PropSpec], room: &RoomSpec, end_s: f32) -> Vec<PropTraj
                 let b = &world.bodies[*h];
                 let p = b.translation();
                 let q = b.rotation();
-                trajectories[i]
-                    .poses
-                    .push((Vec3::new(p.x, p.y, p.z), Quat::from_xyzw(q.x, q.y, q.z, q.w).normalize()));
+                trajectories[i].poses.push((
+                    Vec3::new(p.x, p.y, p.z),
+                    Quat::from_xyzw(q.x, q.y, q.z, q.w).normalize(),
+                ));
             }
         }
         world.step();
@@ -213,7 +241,11 @@ mod tests {
         let fallen = y(0.8) - y(0.5);
         assert!((fallen - 0.441).abs() < 0.02, "{fallen}");
         // At rest on the floor: centre one radius above it.
-        assert!((y(4.0) - (room.camera_height_m - 0.1)).abs() < 0.01, "{}", y(4.0));
+        assert!(
+            (y(4.0) - (room.camera_height_m - 0.1)).abs() < 0.01,
+            "{}",
+            y(4.0)
+        );
         // Deterministic.
         let again = simulate(&[tr_spec()], &room, 1.0);
         let again2 = simulate(&[tr_spec()], &room, 1.0);
@@ -222,7 +254,9 @@ mod tests {
 
     fn tr_spec() -> PropSpec {
         PropSpec {
-            shape: PropShape::Box { half_extents_m: [0.1, 0.05, 0.08] },
+            shape: PropShape::Box {
+                half_extents_m: [0.1, 0.05, 0.08],
+            },
             position_m: [-1.0, -0.5, 2.0],
             velocity_mps: [2.0, -1.0, 0.0],
             spin_radps: [1.0, 2.0, 0.0],

@@ -86,11 +86,15 @@ fn neighbours(mesh: &Mesh, order: &[u32]) -> Vec<[u32; 3]> {
     for (new, &old) in order.iter().enumerate() {
         rank[old as usize] = new as u32;
     }
-    let mut by_edge: std::collections::HashMap<(u32, u32), Vec<u32>> = std::collections::HashMap::new();
+    let mut by_edge: std::collections::HashMap<(u32, u32), Vec<u32>> =
+        std::collections::HashMap::new();
     for (i, t) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
-            by_edge.entry((a.min(b), a.max(b))).or_default().push(rank[i]);
+            by_edge
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push(rank[i]);
         }
     }
     let mut out = vec![[u32::MAX; 3]; order.len()];
@@ -135,7 +139,14 @@ impl BlasMesh {
         Self {
             bvh,
             normals: tris.iter().map(|t| t.compute_normal()).collect(),
-            walk_tris: tris.iter().zip(&nb).map(|(t, n)| WalkTri { next: *n, ..WalkTri::new(t) }).collect(),
+            walk_tris: tris
+                .iter()
+                .zip(&nb)
+                .map(|(t, n)| WalkTri {
+                    next: *n,
+                    ..WalkTri::new(t)
+                })
+                .collect(),
             tris,
             convex,
             lo: lo.into(),
@@ -165,18 +176,30 @@ impl BlasMesh {
         let mut cur = start;
         let mut prev = start;
         for step in 0..WALK_STEPS {
-            let Some(w) = self.walk_tris.get(cur as usize) else { return Walk::GiveUp(prev) };
+            let Some(w) = self.walk_tris.get(cur as usize) else {
+                return Walk::GiveUp(prev);
+            };
             let n = Vec3A::from(w.plane.truncate());
             let nd = n.dot(d);
             if nd >= 0.0 {
                 // Back-facing: stale hint at the start; beyond a silhouette edge later on.
-                return if step == 0 { Walk::GiveUp(prev) } else { Walk::Miss(prev) };
+                return if step == 0 {
+                    Walk::GiveUp(prev)
+                } else {
+                    Walk::Miss(prev)
+                };
             }
             let t = (w.plane.w - n.dot(o)) / nd;
             let p = o + t * d;
             let side = |e: glam::Vec4| Vec3A::from(e.truncate()).dot(p) - e.w;
             let (s0, s1, s2) = (side(w.edges[0]), side(w.edges[1]), side(w.edges[2]));
-            let (worst, edge) = if s0 <= s1 && s0 <= s2 { (s0, 0) } else if s1 <= s2 { (s1, 1) } else { (s2, 2) };
+            let (worst, edge) = if s0 <= s1 && s0 <= s2 {
+                (s0, 0)
+            } else if s1 <= s2 {
+                (s1, 1)
+            } else {
+                (s2, 2)
+            };
             if worst >= 0.0 {
                 return if !(t > 0.0 && t.is_finite()) {
                     Walk::GiveUp(cur)
@@ -248,7 +271,12 @@ impl WalkTri {
             e.extend(e.dot(v[k]))
         });
         let size = (t.v1 - t.v0).length().max((t.v2 - t.v0).length());
-        Self { plane: n.extend(n.dot(t.v0)), edges, grazing: 1e-6 + 1e-5 * size, next: [u32::MAX; 3] }
+        Self {
+            plane: n.extend(n.dot(t.v0)),
+            edges,
+            grazing: 1e-6 + 1e-5 * size,
+            next: [u32::MAX; 3],
+        }
     }
 }
 
@@ -403,7 +431,8 @@ impl RayGrid {
         }
         let tiles_x = width.div_ceil(TILE);
         let tiles_y = height.div_ceil(TILE);
-        let mut tile_bounds = vec![[f32::MAX, f32::MIN, f32::MAX, f32::MIN]; (tiles_x * tiles_y) as usize];
+        let mut tile_bounds =
+            vec![[f32::MAX, f32::MIN, f32::MAX, f32::MIN]; (tiles_x * tiles_y) as usize];
         for y in 0..height {
             for x in 0..width {
                 let t = ((y / TILE) * tiles_x + x / TILE) as usize;
@@ -541,11 +570,11 @@ impl Caster {
 
     fn prepare_list(&self, instances: &[Instance], out: &mut Vec<Prepared>) {
         out.clear();
-        out.extend(
-            instances
-                .iter()
-                .filter_map(|inst| self.meshes.get(inst.mesh as usize).map(|m| Prepared::new(inst, m))),
-        );
+        out.extend(instances.iter().filter_map(|inst| {
+            self.meshes
+                .get(inst.mesh as usize)
+                .map(|m| Prepared::new(inst, m))
+        }));
         out.sort_by(|a, b| a.near.total_cmp(&b.near).then(a.object.cmp(&b.object)));
     }
 
@@ -568,7 +597,10 @@ impl Caster {
     /// Instances naming a missing mesh are skipped; at most 65 535 are kept.
     pub fn prepare(&mut self, instances: &[Instance]) {
         let mut prepared = std::mem::take(&mut self.prepared);
-        self.prepare_list(&instances[..instances.len().min(u16::MAX as usize)], &mut prepared);
+        self.prepare_list(
+            &instances[..instances.len().min(u16::MAX as usize)],
+            &mut prepared,
+        );
         self.prepared = prepared;
         self.bin();
     }
@@ -581,14 +613,27 @@ impl Caster {
         for p in &self.prepared {
             let [nx0, nx1, ny0, ny1] = p.image.unwrap_or([f32::MIN, f32::MAX, f32::MIN, f32::MAX]);
             let c0 = g.col_bounds.iter().position(|c| c[1] >= nx0).unwrap_or(tx);
-            let c1 = g.col_bounds.iter().rposition(|c| c[0] <= nx1).map_or(0, |i| i + 1);
+            let c1 = g
+                .col_bounds
+                .iter()
+                .rposition(|c| c[0] <= nx1)
+                .map_or(0, |i| i + 1);
             let r0 = g.row_bounds.iter().position(|r| r[1] >= ny0).unwrap_or(ty);
-            let r1 = g.row_bounds.iter().rposition(|r| r[0] <= ny1).map_or(0, |i| i + 1);
-            let rect = if c0 < c1 && r0 < r1 { [c0 as u32, c1 as u32, r0 as u32, r1 as u32] } else { [0; 4] };
+            let r1 = g
+                .row_bounds
+                .iter()
+                .rposition(|r| r[0] <= ny1)
+                .map_or(0, |i| i + 1);
+            let rect = if c0 < c1 && r0 < r1 {
+                [c0 as u32, c1 as u32, r0 as u32, r1 as u32]
+            } else {
+                [0; 4]
+            };
             self.cover.push(rect);
         }
         let overlaps = |tb: &[f32; 4], p: &Prepared| {
-            p.image.is_none_or(|n| n[0] <= tb[1] && n[1] >= tb[0] && n[2] <= tb[3] && n[3] >= tb[2])
+            p.image
+                .is_none_or(|n| n[0] <= tb[1] && n[1] >= tb[0] && n[2] <= tb[3] && n[3] >= tb[2])
         };
         // Counting pass.
         self.tile_start.iter_mut().for_each(|s| *s = 0);
@@ -644,7 +689,13 @@ impl Caster {
         // Neighbouring rays hit the same or a nearby triangle: on a convex mesh a short walk
         // from the last hit decides hit or miss exactly, and saves the traversal.
         if let Some(h) = hint.filter(|_| mesh.convex) {
-            let ray = Ray { origin: lo, direction: ld, inv_direction: Vec3A::ZERO, tmin: 0.0, tmax: best };
+            let ray = Ray {
+                origin: lo,
+                direction: ld,
+                inv_direction: Vec3A::ZERO,
+                tmin: 0.0,
+                tmax: best,
+            };
             match mesh.walk(&ray, h) {
                 Walk::Hit(t, i) => {
                     *hint = Some(i);
@@ -662,7 +713,13 @@ impl Caster {
         if tn > tf || tn >= best {
             return None;
         }
-        let found = mesh.closest(Ray { origin: lo, direction: ld, inv_direction: linv, tmin: 0.0, tmax: best });
+        let found = mesh.closest(Ray {
+            origin: lo,
+            direction: ld,
+            inv_direction: linv,
+            tmin: 0.0,
+            tmax: best,
+        });
         if let Some((_, i)) = found {
             *hint = Some(i);
         }
@@ -707,7 +764,13 @@ impl Caster {
     }
 
     /// Closest hit over every instance of `list` for any ray: the simple reference path.
-    fn trace_all(&self, list: &[Prepared], origin: Vec3A, dir: Vec3A, mut best: f32) -> Option<Hit> {
+    fn trace_all(
+        &self,
+        list: &[Prepared],
+        origin: Vec3A,
+        dir: Vec3A,
+        mut best: f32,
+    ) -> Option<Hit> {
         let inv = safe_inv(dir);
         let mut found = None;
         for (pi, p) in list.iter().enumerate() {
@@ -726,7 +789,11 @@ impl Caster {
         if n.dot(dir) > 0.0 {
             n = -n;
         }
-        Hit { distance: t, object: p.object, normal: n.into() }
+        Hit {
+            distance: t,
+            object: p.object,
+            normal: n.into(),
+        }
     }
 
     /// Casts every ray of the grid into `out` (one entry per ray, row-major by pixel, `spp`
@@ -760,7 +827,8 @@ impl Caster {
         let mut hints = [u32::MAX; HINTS];
         for tx in 0..g.tiles_x {
             let t = (ty * g.tiles_x + tx) as usize;
-            let items = &self.tile_items[self.tile_start[t] as usize..self.tile_start[t + 1] as usize];
+            let items =
+                &self.tile_items[self.tile_start[t] as usize..self.tile_start[t + 1] as usize];
             let x0 = (tx * TILE) as usize;
             let x1 = ((tx + 1) * TILE).min(g.width) as usize;
             for y in y0..y1 {
@@ -768,7 +836,8 @@ impl Caster {
                 let local_row = (y - y0) as usize * w;
                 if items.is_empty() {
                     let (a, b) = ((local_row + x0) * spp, (local_row + x1) * spp);
-                    chunk[a..b].copy_from_slice(&self.static_hits[(row + x0) * spp..(row + x1) * spp]);
+                    chunk[a..b]
+                        .copy_from_slice(&self.static_hits[(row + x0) * spp..(row + x1) * spp]);
                     continue;
                 }
                 for x in x0..x1 {
@@ -777,11 +846,18 @@ impl Caster {
                         let stat = self.static_hits[ray];
                         let dir = g.dirs[ray];
                         let best = stat.map_or(f32::INFINITY, |h| h.distance);
-                        chunk[(local_row + x) * spp + k] =
-                            match self.trace_camera_ray(dir, g.inv_dirs[ray], items, best, &mut hints) {
-                                Some((pi, prim, t)) => Some(self.make_hit(&self.prepared[pi], prim, t, dir)),
-                                None => stat,
-                            };
+                        chunk[(local_row + x) * spp + k] = match self.trace_camera_ray(
+                            dir,
+                            g.inv_dirs[ray],
+                            items,
+                            best,
+                            &mut hints,
+                        ) {
+                            Some((pi, prim, t)) => {
+                                Some(self.make_hit(&self.prepared[pi], prim, t, dir))
+                            }
+                            None => stat,
+                        };
                     }
                 }
             }

@@ -106,7 +106,9 @@ impl RoomSpec {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(SimError::Invalid(format!("room {name} {v} m; expected {lo} to {hi}")))
+                Err(SimError::Invalid(format!(
+                    "room {name} {v} m; expected {lo} to {hi}"
+                )))
             }
         };
         chk("camera_height_m", self.camera_height_m, 0.1, 3.0)?;
@@ -119,7 +121,10 @@ impl RoomSpec {
             chk("desk depth_m", d.depth_m, 0.1, 3.0)?;
         }
         if self.clutter > 64 {
-            return Err(SimError::Invalid(format!("room clutter {}; expected at most 64", self.clutter)));
+            return Err(SimError::Invalid(format!(
+                "room clutter {}; expected at most 64",
+                self.clutter
+            )));
         }
         Ok(())
     }
@@ -133,12 +138,20 @@ impl RoomSpec {
         let mut out = vec![
             RoomPiece {
                 name: "back_wall".into(),
-                mesh: Mesh::quad(Vec3::new(-hw, ceiling_y, zw), Vec3::new(2.0 * hw, 0.0, 0.0), Vec3::new(0.0, 2.6, 0.0)),
+                mesh: Mesh::quad(
+                    Vec3::new(-hw, ceiling_y, zw),
+                    Vec3::new(2.0 * hw, 0.0, 0.0),
+                    Vec3::new(0.0, 2.6, 0.0),
+                ),
                 material: Material::Wall,
             },
             RoomPiece {
                 name: "floor".into(),
-                mesh: Mesh::quad(Vec3::new(-hw, floor_y, -0.5), Vec3::new(0.0, 0.0, zw + 0.5), Vec3::new(2.0 * hw, 0.0, 0.0)),
+                mesh: Mesh::quad(
+                    Vec3::new(-hw, floor_y, -0.5),
+                    Vec3::new(0.0, 0.0, zw + 0.5),
+                    Vec3::new(2.0 * hw, 0.0, 0.0),
+                ),
                 material: Material::Floor,
             },
         ];
@@ -146,7 +159,11 @@ impl RoomSpec {
             for (name, x) in [("left_wall", -hw), ("right_wall", hw)] {
                 out.push(RoomPiece {
                     name: name.into(),
-                    mesh: Mesh::quad(Vec3::new(x, ceiling_y, -0.5), Vec3::new(0.0, 2.6, 0.0), Vec3::new(0.0, 0.0, zw + 0.5)),
+                    mesh: Mesh::quad(
+                        Vec3::new(x, ceiling_y, -0.5),
+                        Vec3::new(0.0, 2.6, 0.0),
+                        Vec3::new(0.0, 0.0, zw + 0.5),
+                    ),
                     material: Material::Wall,
                 });
             }
@@ -154,28 +171,51 @@ impl RoomSpec {
         if let Some(d) = &self.desk {
             let top = 0.03;
             let mut m = Mesh::cuboid(Vec3::new(d.width_m / 2.0, top / 2.0, d.depth_m / 2.0))
-                .transformed(Affine3A::from_translation(Vec3::new(0.0, floor_y - d.height_m + top / 2.0, d.distance_m)));
+                .transformed(Affine3A::from_translation(Vec3::new(
+                    0.0,
+                    floor_y - d.height_m + top / 2.0,
+                    d.distance_m,
+                )));
             let leg_h = d.height_m - top;
             for (sx, sz) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
-                let leg = Mesh::cuboid(Vec3::new(0.025, leg_h / 2.0, 0.025)).transformed(Affine3A::from_translation(Vec3::new(
-                    sx * (d.width_m / 2.0 - 0.05),
-                    floor_y - leg_h / 2.0,
-                    d.distance_m + sz * (d.depth_m / 2.0 - 0.05),
-                )));
+                let leg = Mesh::cuboid(Vec3::new(0.025, leg_h / 2.0, 0.025)).transformed(
+                    Affine3A::from_translation(Vec3::new(
+                        sx * (d.width_m / 2.0 - 0.05),
+                        floor_y - leg_h / 2.0,
+                        d.distance_m + sz * (d.depth_m / 2.0 - 0.05),
+                    )),
+                );
                 m.append(&leg);
             }
-            out.push(RoomPiece { name: "desk".into(), mesh: m, material: Material::Wood });
+            out.push(RoomPiece {
+                name: "desk".into(),
+                mesh: m,
+                material: Material::Wood,
+            });
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x726f_6f6d);
         for i in 0..self.clutter {
-            let half = Vec3::new(rng.random_range(0.1..0.35), rng.random_range(0.1..0.6), rng.random_range(0.1..0.3));
-            let x = if hw > half.x + 0.01 { rng.random_range(-hw + half.x..hw - half.x) } else { 0.0 };
+            let half = Vec3::new(
+                rng.random_range(0.1..0.35),
+                rng.random_range(0.1..0.6),
+                rng.random_range(0.1..0.3),
+            );
+            let x = if hw > half.x + 0.01 {
+                rng.random_range(-hw + half.x..hw - half.x)
+            } else {
+                0.0
+            };
             let z = zw - half.z - rng.random_range(0.0..0.4);
             let yaw = rng.random_range(-0.4..0.4);
             let m = Mesh::cuboid(half).transformed(
-                Affine3A::from_translation(Vec3::new(x, floor_y - half.y, z)) * Affine3A::from_rotation_y(yaw),
+                Affine3A::from_translation(Vec3::new(x, floor_y - half.y, z))
+                    * Affine3A::from_rotation_y(yaw),
             );
-            out.push(RoomPiece { name: format!("clutter{i}"), mesh: m, material: Material::Plastic });
+            out.push(RoomPiece {
+                name: format!("clutter{i}"),
+                mesh: m,
+                material: Material::Plastic,
+            });
         }
         out
     }

@@ -36,7 +36,12 @@ fn detail() -> f32 {
 
 impl Default for SceneSpec {
     fn default() -> Self {
-        Self { room: RoomSpec::default(), people: Vec::new(), props: Vec::new(), detail: 1.0 }
+        Self {
+            room: RoomSpec::default(),
+            people: Vec::new(),
+            props: Vec::new(),
+            detail: 1.0,
+        }
     }
 }
 
@@ -72,7 +77,10 @@ impl Scene {
         let mut meshes = Vec::new();
         let mut objects = Vec::new();
         let mut static_instances = Vec::new();
-        let add = |mesh: Mesh, info: ObjectInfo, meshes: &mut Vec<Mesh>, objects: &mut Vec<ObjectInfo>| {
+        let add = |mesh: Mesh,
+                   info: ObjectInfo,
+                   meshes: &mut Vec<Mesh>,
+                   objects: &mut Vec<ObjectInfo>| {
             meshes.push(mesh);
             objects.push(info);
             ((meshes.len() - 1) as u32, (objects.len() - 1) as u16)
@@ -80,11 +88,19 @@ impl Scene {
         for piece in spec.room.build(seed) {
             let (mesh, object) = add(
                 piece.mesh,
-                ObjectInfo { name: piece.name, label: Label::Background, material: piece.material },
+                ObjectInfo {
+                    name: piece.name,
+                    label: Label::Background,
+                    material: piece.material,
+                },
                 &mut meshes,
                 &mut objects,
             );
-            static_instances.push(Instance { mesh, to_world: Affine3A::IDENTITY, object });
+            static_instances.push(Instance {
+                mesh,
+                to_world: Affine3A::IDENTITY,
+                object,
+            });
         }
         let mut actors = Vec::new();
         for (i, a) in spec.people.iter().enumerate() {
@@ -105,12 +121,20 @@ impl Scene {
                 };
                 add(
                     s.mesh.clone(),
-                    ObjectInfo { name: format!("person{i}/{}", s.name), label, material },
+                    ObjectInfo {
+                        name: format!("person{i}/{}", s.name),
+                        label,
+                        material,
+                    },
                     &mut meshes,
                     &mut objects,
                 );
             }
-            actors.push(PlacedActor { actor, first_mesh, first_object });
+            actors.push(PlacedActor {
+                actor,
+                first_mesh,
+                first_object,
+            });
         }
         for p in &spec.props {
             p.validate()?;
@@ -120,16 +144,34 @@ impl Scene {
         for (i, (p, trajectory)) in spec.props.iter().zip(trajectories).enumerate() {
             let (mesh, object) = add(
                 p.mesh(spec.detail),
-                ObjectInfo { name: format!("prop{i}"), label: Label::Prop, material: Material::Plastic },
+                ObjectInfo {
+                    name: format!("prop{i}"),
+                    label: Label::Prop,
+                    material: Material::Plastic,
+                },
                 &mut meshes,
                 &mut objects,
             );
-            props.push(PlacedProp { mesh, object, trajectory });
+            props.push(PlacedProp {
+                mesh,
+                object,
+                trajectory,
+            });
         }
         if objects.len() > u16::MAX as usize {
-            return Err(SimError::Invalid(format!("{} objects; at most {} fit the object ids", objects.len(), u16::MAX)));
+            return Err(SimError::Invalid(format!(
+                "{} objects; at most {} fit the object ids",
+                objects.len(),
+                u16::MAX
+            )));
         }
-        Ok(Self { meshes, objects, static_instances, actors, props })
+        Ok(Self {
+            meshes,
+            objects,
+            static_instances,
+            actors,
+            props,
+        })
     }
 
     /// Every mesh, indexed by [`Instance::mesh`].
@@ -178,7 +220,11 @@ impl Scene {
         }
         for p in &self.props {
             if let Some(pose) = p.trajectory.sample(t) {
-                out.push(Instance { mesh: p.mesh, to_world: pose, object: p.object });
+                out.push(Instance {
+                    mesh: p.mesh,
+                    to_world: pose,
+                    object: p.object,
+                });
             }
         }
     }

@@ -133,7 +133,10 @@ impl HandTrack {
             facings: (k.facing, k.facing),
         };
         let next = self.keys.partition_point(|k| k.t <= t);
-        match (next.checked_sub(1).map(|i| &self.keys[i]), self.keys.get(next)) {
+        match (
+            next.checked_sub(1).map(|i| &self.keys[i]),
+            self.keys.get(next),
+        ) {
             (None, None) => rest,
             (None, Some(first)) => hold(first),
             (Some(last), None) => hold(last),
@@ -323,14 +326,21 @@ impl Gesture {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(SimError::Invalid(format!("{name} {v}; expected a positive number")))
+                Err(SimError::Invalid(format!(
+                    "{name} {v}; expected a positive number"
+                )))
             }
         };
         if !(self.start_s().is_finite() && self.start_s() >= 0.0) {
             return bad(format!("gesture start_s {}; expected >= 0", self.start_s()));
         }
         match self {
-            Gesture::Tap { duration_s, hover_m, push_m, .. } => {
+            Gesture::Tap {
+                duration_s,
+                hover_m,
+                push_m,
+                ..
+            } => {
                 pos("tap duration_s", *duration_s)?;
                 pos("tap hover_m", *hover_m)?;
                 pos("tap push_m", *push_m)
@@ -340,17 +350,31 @@ impl Gesture {
             | Gesture::Hover { duration_s, .. }
             | Gesture::Push { duration_s, .. }
             | Gesture::Rest { duration_s, .. } => pos("duration_s", *duration_s),
-            Gesture::Circle { duration_s, radius_m, turns, .. } => {
+            Gesture::Circle {
+                duration_s,
+                radius_m,
+                turns,
+                ..
+            } => {
                 pos("circle duration_s", *duration_s)?;
                 pos("circle radius_m", *radius_m)?;
                 pos("circle turns", *turns)
             }
-            Gesture::Flick { speed_mps, from, to, .. } => {
+            Gesture::Flick {
+                speed_mps,
+                from,
+                to,
+                ..
+            } => {
                 if !(speed_mps.is_finite() && *speed_mps >= 2.0) {
-                    return bad(format!("flick speed_mps {speed_mps}; expected at least 2 m/s (a sudden jump)"));
+                    return bad(format!(
+                        "flick speed_mps {speed_mps}; expected at least 2 m/s (a sudden jump)"
+                    ));
                 }
                 if Vec3::from(*from).distance(Vec3::from(*to)) < 0.02 {
-                    return bad("flick from and to are less than 2 cm apart; expected a jump".into());
+                    return bad(
+                        "flick from and to are less than 2 cm apart; expected a jump".into(),
+                    );
                 }
                 Ok(())
             }
@@ -376,7 +400,10 @@ impl Gesture {
                 if let Some(prev) = track.last_before(t0) {
                     // At rest since `prev`: stay until the raise begins.
                     let rest_until = (t0 - RAISE_S).max(prev.t);
-                    track.push(HandKey { t: rest_until, ..*prev });
+                    track.push(HandKey {
+                        t: rest_until,
+                        ..*prev
+                    });
                 } else if t0 > 0.0 {
                     track.push(HandKey {
                         t: (t0 - RAISE_S).max(0.0),
@@ -392,7 +419,13 @@ impl Gesture {
         };
         let v = Vec3::from;
         match *self {
-            Gesture::Tap { at, duration_s: d, hover_m, push_m, .. } => {
+            Gesture::Tap {
+                at,
+                duration_s: d,
+                hover_m,
+                push_m,
+                ..
+            } => {
                 let at = v(at);
                 let above = at + Vec3::Z * hover_m;
                 let through = at - Vec3::Z * push_m;
@@ -401,11 +434,22 @@ impl Gesture {
                 track.push(key(t0 + 0.55 * d, through, HandShape::Point, Ease::Linear));
                 track.push(key(t0 + d, above, HandShape::Point, Ease::InOut));
             }
-            Gesture::Swipe { from, to, duration_s, .. } => {
+            Gesture::Swipe {
+                from,
+                to,
+                duration_s,
+                ..
+            } => {
                 lead_in(track, key(t0, v(from), HandShape::Point, Ease::InOut));
                 track.push(key(t0 + duration_s, v(to), HandShape::Point, Ease::InOut));
             }
-            Gesture::Circle { center, radius_m, duration_s, turns, .. } => {
+            Gesture::Circle {
+                center,
+                radius_m,
+                duration_s,
+                turns,
+                ..
+            } => {
                 let c = v(center);
                 let steps = ((24.0 * turns).ceil() as usize).max(8);
                 let at = |i: usize| {
@@ -414,14 +458,24 @@ impl Gesture {
                 };
                 lead_in(track, key(t0, at(0), HandShape::Point, Ease::InOut));
                 for i in 1..=steps {
-                    track.push(key(t0 + duration_s * i as f32 / steps as f32, at(i), HandShape::Point, Ease::Linear));
+                    track.push(key(
+                        t0 + duration_s * i as f32 / steps as f32,
+                        at(i),
+                        HandShape::Point,
+                        Ease::Linear,
+                    ));
                 }
             }
             Gesture::Hold { at, duration_s, .. } | Gesture::Hover { at, duration_s, .. } => {
                 lead_in(track, key(t0, v(at), HandShape::Point, Ease::InOut));
                 track.push(key(t0 + duration_s, v(at), HandShape::Point, Ease::Linear));
             }
-            Gesture::Flick { from, to, speed_mps, .. } => {
+            Gesture::Flick {
+                from,
+                to,
+                speed_mps,
+                ..
+            } => {
                 let d = v(from).distance(v(to)) / speed_mps;
                 lead_in(track, key(t0, v(from), HandShape::Point, Ease::InOut));
                 track.push(key(t0 + d, v(to), HandShape::Point, Ease::Linear));
@@ -432,7 +486,14 @@ impl Gesture {
                     facing: Facing::PalmForward,
                     ..key(t0 + duration_s, v(at), HandShape::Open, Ease::InOut)
                 };
-                lead_in(track, HandKey { t: t0, target: Some(v(at) + Vec3::Z * 0.15), ..k });
+                lead_in(
+                    track,
+                    HandKey {
+                        t: t0,
+                        target: Some(v(at) + Vec3::Z * 0.15),
+                        ..k
+                    },
+                );
                 track.push(k);
             }
             Gesture::Rest { duration_s, .. } => {
@@ -484,7 +545,14 @@ mod tests {
 
     #[test]
     fn a_tap_pushes_through_its_point_and_comes_back() {
-        let g = Gesture::Tap { hand: Side::Right, at: [0.0, 0.0, 0.8], start_s: 1.0, duration_s: 1.0, hover_m: 0.05, push_m: 0.02 };
+        let g = Gesture::Tap {
+            hand: Side::Right,
+            at: [0.0, 0.0, 0.8],
+            start_s: 1.0,
+            duration_s: 1.0,
+            hover_m: 0.05,
+            push_m: 0.02,
+        };
         let [_, right] = tracks_from_gestures(&[g]).expect("valid");
         let z = |t: f32| {
             let s = right.sample(t);
@@ -500,13 +568,25 @@ mod tests {
 
     #[test]
     fn a_flick_is_faster_than_two_metres_per_second() {
-        let g = Gesture::Flick { hand: Side::Left, from: [0.0, 0.0, 0.9], to: [0.3, 0.0, 0.9], start_s: 0.0, speed_mps: 3.0 };
+        let g = Gesture::Flick {
+            hand: Side::Left,
+            from: [0.0, 0.0, 0.9],
+            to: [0.3, 0.0, 0.9],
+            start_s: 0.0,
+            speed_mps: 3.0,
+        };
         let [left, _] = tracks_from_gestures(&[g]).expect("valid");
         let keys = left.keys();
         let (a, b) = (keys[keys.len() - 2], keys[keys.len() - 1]);
         let speed = a.target.expect("t").distance(b.target.expect("t")) / (b.t - a.t);
         assert!(speed >= 2.0 - 1e-4, "{speed}");
-        let slow = Gesture::Flick { hand: Side::Left, from: [0.0, 0.0, 0.9], to: [0.3, 0.0, 0.9], start_s: 0.0, speed_mps: 1.0 };
+        let slow = Gesture::Flick {
+            hand: Side::Left,
+            from: [0.0, 0.0, 0.9],
+            to: [0.3, 0.0, 0.9],
+            start_s: 0.0,
+            speed_mps: 1.0,
+        };
         assert!(slow.validate().is_err());
     }
 }

@@ -29,7 +29,9 @@ impl SensorModel {
         hits: &[Option<Hit>],
         frame: &mut DepthFrame,
     ) -> Result<(), SimError> {
-        if (frame.width(), frame.height()) != (grid.width(), grid.height()) || hits.len() != grid.len() {
+        if (frame.width(), frame.height()) != (grid.width(), grid.height())
+            || hits.len() != grid.len()
+        {
             return Err(SimError::Invalid(format!(
                 "frame {}x{} with {} hits for a {}x{} ray grid",
                 frame.width(),
@@ -46,7 +48,12 @@ impl SensorModel {
     }
 }
 
-fn measure_ideal(profile: &SensorProfile, grid: &RayGrid, hits: &[Option<Hit>], frame: &mut DepthFrame) {
+fn measure_ideal(
+    profile: &SensorProfile,
+    grid: &RayGrid,
+    hits: &[Option<Hit>],
+    frame: &mut DepthFrame,
+) {
     let spp = grid.samples_per_pixel();
     let enc = profile.encoding;
     let (lo, hi) = (profile.min_range_m, profile.max_range_m);
@@ -64,7 +71,10 @@ fn measure_ideal(profile: &SensorProfile, grid: &RayGrid, hits: &[Option<Hit>], 
         }
     };
     match frame.samples_mut() {
-        DepthSamples::Codes8(v) => v.iter_mut().enumerate().for_each(|(i, s)| *s = value(i) as u8),
+        DepthSamples::Codes8(v) => v
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, s)| *s = value(i) as u8),
         DepthSamples::Unit16(v) => v.iter_mut().enumerate().for_each(|(i, s)| *s = value(i)),
     }
 }

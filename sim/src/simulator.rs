@@ -51,8 +51,14 @@ impl Simulator {
     /// Builds the scene, the BVHs and the ray grid.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
         config.profile.validate()?;
-        if !(config.duration_s.is_finite() && config.duration_s > 0.0 && config.duration_s <= 3600.0) {
-            return Err(SimError::Invalid(format!("duration_s {}; expected more than 0 and at most 3600", config.duration_s)));
+        if !(config.duration_s.is_finite()
+            && config.duration_s > 0.0
+            && config.duration_s <= 3600.0)
+        {
+            return Err(SimError::Invalid(format!(
+                "duration_s {}; expected more than 0 and at most 3600",
+                config.duration_s
+            )));
         }
         if !(1..=4).contains(&config.rays_per_pixel_axis) {
             return Err(SimError::Invalid(format!(
@@ -72,9 +78,18 @@ impl Simulator {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(config.threads)
             .build()
-            .map_err(|e| SimError::Invalid(format!("thread pool of {} threads: {e}", config.threads)))?;
+            .map_err(|e| {
+                SimError::Invalid(format!("thread pool of {} threads: {e}", config.threads))
+            })?;
         pool.install(|| caster.set_static(scene.static_instances()));
-        Ok(Self { config, scene, caster, instances: Vec::new(), hits, pool })
+        Ok(Self {
+            config,
+            scene,
+            caster,
+            instances: Vec::new(),
+            hits,
+            pool,
+        })
     }
 
     /// The configuration.
@@ -100,7 +115,9 @@ impl Simulator {
     /// A frame of the profile's size and encoding, for [`Simulator::render_into`].
     pub fn blank_frame(&self) -> Result<DepthFrame, SimError> {
         let p = &self.config.profile;
-        Ok(DepthFrame::new_invalid(p.width, p.height, p.encoding, p.kind)?)
+        Ok(DepthFrame::new_invalid(
+            p.width, p.height, p.encoding, p.kind,
+        )?)
     }
 
     /// Renders frame `i`.
@@ -120,12 +137,19 @@ impl Simulator {
 
     /// Renders frame `i` into existing buffers (no allocation once warm, except the truth's
     /// per-hand plane distances).
-    pub fn render_into(&mut self, i: u64, frame: &mut DepthFrame, truth: &mut Truth) -> Result<(), SimError> {
+    pub fn render_into(
+        &mut self,
+        i: u64,
+        frame: &mut DepthFrame,
+        truth: &mut Truth,
+    ) -> Result<(), SimError> {
         self.prepare(i);
         let caster = &self.caster;
         let hits = &mut self.hits;
         self.pool.install(|| caster.cast_all(hits));
-        self.config.sensor.measure(&self.config.profile, self.caster.grid(), &self.hits, frame)?;
+        self.config
+            .sensor
+            .measure(&self.config.profile, self.caster.grid(), &self.hits, frame)?;
         frame.sequence = i;
         frame.timestamp_s = self.frame_time(i);
         self.fill_truth(i, truth);
@@ -150,7 +174,9 @@ impl Simulator {
             counts[*l as usize] += 1;
         }
         truth.hands.clear();
-        let Some(user) = self.scene.user() else { return };
+        let Some(user) = self.scene.user() else {
+            return;
+        };
         let k = &self.config.profile.intrinsics;
         for side in Side::BOTH {
             let palm = user.model.palm_world(&user.world, side);
@@ -161,14 +187,21 @@ impl Simulator {
             };
             let tip_px = k.project(tip.to_array());
             let in_image = tip_px.is_some_and(|[u, v]| {
-                u >= -0.5 && v >= -0.5 && u < grid.width() as f32 - 0.5 && v < grid.height() as f32 - 0.5
+                u >= -0.5
+                    && v >= -0.5
+                    && u < grid.width() as f32 - 0.5
+                    && v < grid.height() as f32 - 0.5
             });
             // Visible when the ray toward the fingertip first meets this hand near the tip.
             let fingertip_visible = in_image
                 && tip.length() > 1e-3
-                && self.caster.cast_ray(Vec3::ZERO, tip.normalize()).is_some_and(|h| {
-                    objects[h.object as usize].label == label && (h.distance - tip.length()).abs() < 0.015
-                });
+                && self
+                    .caster
+                    .cast_ray(Vec3::ZERO, tip.normalize())
+                    .is_some_and(|h| {
+                        objects[h.object as usize].label == label
+                            && (h.distance - tip.length()).abs() < 0.015
+                    });
             truth.hands.push(HandTruth {
                 side,
                 palm_m: palm.to_array(),
@@ -177,7 +210,12 @@ impl Simulator {
                 fingertip_px: tip_px,
                 visible_pixels: counts[label as usize],
                 fingertip_visible,
-                plane_distance_m: self.config.planes.iter().map(|p| p.signed_distance(tip)).collect(),
+                plane_distance_m: self
+                    .config
+                    .planes
+                    .iter()
+                    .map(|p| p.signed_distance(tip))
+                    .collect(),
                 reached: user.reached[side.index()],
             });
         }
@@ -201,10 +239,13 @@ impl DepthSource for SimSource {
         if self.next >= self.sim.frame_count() {
             return Ok(None);
         }
-        let (frame, _) = self.sim.render(self.next).map_err(|e| SourceError::Backend {
-            source_name: "sim".into(),
-            message: e.to_string(),
-        })?;
+        let (frame, _) = self
+            .sim
+            .render(self.next)
+            .map_err(|e| SourceError::Backend {
+                source_name: "sim".into(),
+                message: e.to_string(),
+            })?;
         self.next += 1;
         Ok(Some(frame))
     }
@@ -228,11 +269,26 @@ pub fn reference_config() -> SimConfig {
                 sway_m: 0.01,
                 walk: None,
                 gestures: vec![
-                    Gesture::Tap { hand: Side::Right, at: [-0.1, 0.0, 0.95], start_s: 0.5, duration_s: 0.8, hover_m: 0.06, push_m: 0.025 },
-                    Gesture::Hold { hand: Side::Left, at: [0.15, 0.05, 1.05], start_s: 0.5, duration_s: 1.0 },
+                    Gesture::Tap {
+                        hand: Side::Right,
+                        at: [-0.1, 0.0, 0.95],
+                        start_s: 0.5,
+                        duration_s: 0.8,
+                        hover_m: 0.06,
+                        push_m: 0.025,
+                    },
+                    Gesture::Hold {
+                        hand: Side::Left,
+                        at: [0.15, 0.05, 1.05],
+                        start_s: 0.5,
+                        duration_s: 1.0,
+                    },
                 ],
             }],
-            room: crate::room::RoomSpec { wall_distance_m: 2.8, ..Default::default() },
+            room: crate::room::RoomSpec {
+                wall_distance_m: 2.8,
+                ..Default::default()
+            },
             detail: 1.2,
             ..SceneSpec::default()
         },

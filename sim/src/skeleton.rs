@@ -56,8 +56,8 @@ impl Skeleton {
         debug_assert_eq!(world.len(), self.joints.len());
         for (j, joint) in self.joints.iter().enumerate() {
             let parent = joint.parent.map_or(root, |p| world[p]);
-            world[j] = parent
-                * Affine3A::from_rotation_translation(joint.rest * local[j], joint.offset);
+            world[j] =
+                parent * Affine3A::from_rotation_translation(joint.rest * local[j], joint.offset);
         }
     }
 
@@ -85,9 +85,17 @@ mod tests {
         let b = s.add("b", Some(a), Vec3::new(0.0, -1.0, 0.0), Quat::IDENTITY);
         let c = s.add("c", Some(b), Vec3::new(0.0, -1.0, 0.0), Quat::IDENTITY);
         // Bend a by 90 degrees about z: the chain now points along +x.
-        let local = [Quat::from_rotation_z(std::f32::consts::FRAC_PI_2), Quat::IDENTITY, Quat::IDENTITY];
+        let local = [
+            Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+            Quat::IDENTITY,
+            Quat::IDENTITY,
+        ];
         let mut world = [Affine3A::IDENTITY; 3];
-        s.forward(Affine3A::from_translation(Vec3::new(0.0, 5.0, 0.0)), &local, &mut world);
+        s.forward(
+            Affine3A::from_translation(Vec3::new(0.0, 5.0, 0.0)),
+            &local,
+            &mut world,
+        );
         assert!((world[c].translation - glam::Vec3A::new(2.0, 5.0, 0.0)).length() < 1e-6);
         let q = s.local_for_world(b, Quat::from_rotation_z(1.0), Quat::from_rotation_x(0.5));
         let back = s.world_rotation(b, Quat::from_rotation_z(1.0), q);

@@ -25,16 +25,22 @@ pub struct TouchPlane {
 impl TouchPlane {
     /// The plane perpendicular to the optical axis at distance `z_m`.
     pub fn at_z(z_m: f32) -> Self {
-        Self { normal: [0.0, 0.0, 1.0], offset_m: z_m }
+        Self {
+            normal: [0.0, 0.0, 1.0],
+            offset_m: z_m,
+        }
     }
 
     /// Checks that the plane is in front of the camera and faces away from it.
     pub fn validate(&self) -> Result<(), SimError> {
         let n = Vec3::from(self.normal);
         if !(n.is_finite() && (n.length() - 1.0).abs() < 1e-3) {
-            return Err(SimError::Invalid(format!("touch plane normal {:?}; expected a unit vector", self.normal)));
+            return Err(SimError::Invalid(format!(
+                "touch plane normal {:?}; expected a unit vector",
+                self.normal
+            )));
         }
-        if n.z <= 0.1 || !(self.offset_m > 0.0) {
+        if n.z <= 0.1 || self.offset_m.is_nan() || self.offset_m <= 0.0 {
             return Err(SimError::Invalid(format!(
                 "touch plane normal {:?} offset {} m; expected a plane in front of the camera facing away from it (normal z > 0.1, offset > 0)",
                 self.normal, self.offset_m

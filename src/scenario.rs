@@ -1,0 +1,307 @@
+//! Scenario files: what to simulate, in TOML (documented key by key in `scenarios/README.md`).
+//!
+//! Every table rejects unknown keys. Errors name the file, the line and the column, and say
+//! what was expected; impossible values (a negative duration, a touch plane behind the
+//! camera or nearer than the hover plane, a person behind the camera) are reported at the
+//! key that holds them.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use vts_camera::SensorProfile;
+use vts_sim::actor::ActorSpec;
+use vts_sim::props::PropSpec;
+use vts_sim::room::RoomSpec;
+use vts_sim::sensor::SensorModel;
+use vts_sim::{SceneSpec, SimConfig, TouchPlane};
+
+use crate::HarnessError;
+
+/// The built-in default scenario's text.
+pub const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
+/// How the built-in default is named in messages.
+pub const DEFAULT_NAME: &str = "<built-in default scenario>";
+
+/// The sensor section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSection {
+    /// Preset name: `zcam`, `cw20` or `kinect-v2`.
+    pub profile: String,
+    /// Frame rate override, frames per second.
+    #[serde(default)]
+    pub fps: Option<f32>,
+    /// Rays per pixel along each axis (1 to 4).
+    #[serde(default = "one")]
+    pub rays_per_pixel_axis: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// Touch planes: two planes perpendicular to the optical axis, or explicit planes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TouchSection {
+    /// Distance of the hover plane from the camera, m (the first plane the hand meets).
+    #[serde(default)]
+    pub hover_m: Option<f32>,
+    /// Distance of the touch plane, m (nearer the camera than the hover plane).
+    #[serde(default)]
+    pub touch_m: Option<f32>,
+    /// Explicit planes (hover first, then touch), instead of the two distances.
+    #[serde(default)]
+    pub planes: Vec<TouchPlane>,
+}
+
+/// A whole scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// Seed of every random process.
+    #[serde(default)]
+    pub seed: u64,
+    /// Length, seconds.
+    pub duration_s: f32,
+    /// The sensor.
+    pub sensor: SensorSection,
+    /// The room.
+    #[serde(default)]
+    pub room: RoomSpec,
+    /// The touch planes.
+    pub touch: TouchSection,
+    /// The people; the first is the user.
+    #[serde(default)]
+    pub people: Vec<ActorSpec>,
+    /// Moving props.
+    #[serde(default)]
+    pub props: Vec<PropSpec>,
+    /// Body mesh detail (1.0: about 22 000 triangles a person).
+    #[serde(default = "detail")]
+    pub detail: f32,
+}
+
+fn detail() -> f32 {
+    1.0
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |nl| before.len() - nl - 1)
+        + 1;
+    (line, column)
+}
+
+/// Where `key = ` first appears at the start of a line (for values checked after parsing).
+fn find_key(text: &str, key: &str) -> (usize, usize) {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with(key) && trimmed[key.len()..].trim_start().starts_with('=') {
+            return line_col(text, offset + (line.len() - trimmed.len()));
+        }
+        offset += line.len();
+    }
+    (1, 1)
+}
+
+impl Scenario {
+    /// Parses scenario text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, HarnessError> {
+        let scenario: Scenario = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+            HarnessError::Scenario {
+                path: origin.into(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        scenario.validate(text, origin)?;
+        Ok(scenario)
+    }
+
+    /// Reads and parses a scenario file.
+    pub fn load(path: &Path) -> Result<Self, HarnessError> {
+        let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
+            path: path.into(),
+            source,
+        })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// The built-in default scenario.
+    pub fn default_scenario() -> Result<Self, HarnessError> {
+        Self::parse(DEFAULT_SCENARIO, DEFAULT_NAME)
+    }
+
+    fn validate(&self, text: &str, origin: &str) -> Result<(), HarnessError> {
+        let err = |key: &str, message: String| {
+            let (line, column) = find_key(text, key);
+            Err(HarnessError::Scenario {
+                path: origin.into(),
+                line,
+                column,
+                message,
+            })
+        };
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 3600.0) {
+            return err(
+                "duration_s",
+                format!(
+                    "duration_s = {}; expected more than 0 and at most 3600 seconds",
+                    self.duration_s
+                ),
+            );
+        }
+        if let Err(e) = SensorProfile::preset(&self.sensor.profile) {
+            return err("profile", e.to_string());
+        }
+        if let Some(fps) = self.sensor.fps {
+            if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
+                return err(
+                    "fps",
+                    format!("fps = {fps}; expected more than 0 and at most 1000"),
+                );
+            }
+        }
+        if !(1..=4).contains(&self.sensor.rays_per_pixel_axis) {
+            return err(
+                "rays_per_pixel_axis",
+                format!(
+                    "rays_per_pixel_axis = {}; expected 1 to 4",
+                    self.sensor.rays_per_pixel_axis
+                ),
+            );
+        }
+        let t = &self.touch;
+        match (t.hover_m, t.touch_m, t.planes.is_empty()) {
+            (Some(h), Some(c), true) => {
+                if !(c > 0.0 && h.is_finite() && c.is_finite()) {
+                    return err(
+                        "touch_m",
+                        format!("touch_m = {c}; expected a distance in front of the camera (> 0)"),
+                    );
+                }
+                if c >= h {
+                    return err("touch_m", format!("touch_m = {c} is not nearer the camera than hover_m = {h}; expected touch_m < hover_m"));
+                }
+            }
+            (None, None, false) => {
+                if t.planes.len() != 2 {
+                    return err(
+                        "planes",
+                        format!(
+                            "{} touch planes; expected two (hover, then touch)",
+                            t.planes.len()
+                        ),
+                    );
+                }
+                for p in &t.planes {
+                    if let Err(e) = p.validate() {
+                        return err("normal", e.to_string());
+                    }
+                }
+            }
+            _ => {
+                return err(
+                    "hover_m",
+                    "expected either hover_m and touch_m, or two [[touch.planes]]".into(),
+                )
+            }
+        }
+        if !(0.1..=4.0).contains(&self.detail) {
+            return err(
+                "detail",
+                format!("detail = {}; expected 0.1 to 4", self.detail),
+            );
+        }
+        Ok(())
+    }
+
+    /// The two touch planes (hover, touch).
+    pub fn planes(&self) -> Vec<TouchPlane> {
+        match (self.touch.hover_m, self.touch.touch_m) {
+            (Some(h), Some(c)) => vec![TouchPlane::at_z(h), TouchPlane::at_z(c)],
+            _ => self.touch.planes.clone(),
+        }
+    }
+
+    /// The sensor profile with the scenario's overrides.
+    pub fn profile(&self) -> Result<SensorProfile, HarnessError> {
+        let mut p = SensorProfile::preset(&self.sensor.profile)?;
+        if let Some(fps) = self.sensor.fps {
+            p.fps = fps;
+        }
+        Ok(p)
+    }
+
+    /// The simulator configuration for `threads` worker threads (0: all cores).
+    pub fn sim_config(&self, threads: usize) -> Result<SimConfig, HarnessError> {
+        Ok(SimConfig {
+            profile: self.profile()?,
+            sensor: SensorModel::Ideal,
+            rays_per_pixel_axis: self.sensor.rays_per_pixel_axis,
+            scene: SceneSpec {
+                room: self.room.clone(),
+                people: self.people.clone(),
+                props: self.props.clone(),
+                detail: self.detail,
+            },
+            planes: self.planes(),
+            duration_s: self.duration_s,
+            seed: self.seed,
+            threads,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_scenario_parses() {
+        let s = Scenario::default_scenario().expect("default");
+        assert_eq!(s.name, "default");
+        assert_eq!(s.planes().len(), 2);
+        s.sim_config(1).expect("config");
+    }
+
+    fn error_of(text: &str) -> String {
+        Scenario::parse(text, "bad.toml")
+            .expect_err("must fail")
+            .to_string()
+    }
+
+    const BASE: &str = "name = \"x\"\nduration_s = 1.0\n[sensor]\nprofile = \"zcam\"\n[touch]\nhover_m = 1.0\ntouch_m = 0.9\n";
+
+    #[test]
+    fn bad_scenarios_name_the_file_line_column_and_expectation() {
+        let cases: &[(&str, &[&str])] = &[
+            (&BASE.replace("duration_s = 1.0", "duration_s = -2.0"), &["bad.toml:2:1", "duration_s = -2", "more than 0"]),
+            (&BASE.replace("\"zcam\"", "\"zcom\""), &["bad.toml:4:", "zcom", "kinect-v2"]),
+            (&BASE.replace("touch_m = 0.9", "touch_m = 1.2"), &["bad.toml:7:1", "touch_m < hover_m"]),
+            (&BASE.replace("touch_m = 0.9", "touch_m = -0.5"), &["bad.toml:7:1", "in front of the camera"]),
+            (&format!("{BASE}colour = 3\n"), &["bad.toml:8:1", "colour"]),
+            (&BASE.replace("duration_s = 1.0", "duration_s = \"long\""), &["bad.toml:2:", "float"]),
+            (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.2]\nheight = 2\n"), &["bad.toml:8:", "height"]),
+            (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.2]\n[[people.gestures]]\nkind = \"wave\"\nhand = \"left\"\n"), &["bad.toml:", "wave", "tap"]),
+            (&BASE.replace("[sensor]\n", "[sensor]\nrays_per_pixel_axis = 9\n"), &["bad.toml:4:1", "1 to 4"]),
+            (&BASE.replace("name = \"x\"\n", ""), &["bad.toml:", "name"]),
+        ];
+        for (text, needles) in cases {
+            let msg = error_of(text);
+            for n in *needles {
+                assert!(msg.contains(n), "`{msg}` lacks `{n}`");
+            }
+        }
+    }
+}
