@@ -686,13 +686,20 @@ impl Caster {
         let mesh = &self.meshes[p.mesh as usize];
         let lo = p.to_local.transform_point3a(origin);
         let ld = p.to_local.matrix3 * dir;
+        let linv = safe_inv(ld);
+        // The tight box in the instance's own frame rejects most rays that only cross the
+        // corners of its world box.
+        let (tn, tf) = slab(mesh.lo, mesh.hi, lo, linv);
+        if tn > tf || tn >= best {
+            return None;
+        }
         // Neighbouring rays hit the same or a nearby triangle: on a convex mesh a short walk
         // from the last hit decides hit or miss exactly, and saves the traversal.
         if let Some(h) = hint.filter(|_| mesh.convex) {
             let ray = Ray {
                 origin: lo,
                 direction: ld,
-                inv_direction: Vec3A::ZERO,
+                inv_direction: linv,
                 tmin: 0.0,
                 tmax: best,
             };
@@ -707,11 +714,6 @@ impl Caster {
                 }
                 Walk::GiveUp(last) => *hint = Some(last),
             }
-        }
-        let linv = safe_inv(ld);
-        let (tn, tf) = slab(mesh.lo, mesh.hi, lo, linv);
-        if tn > tf || tn >= best {
-            return None;
         }
         let found = mesh.closest(Ray {
             origin: lo,
