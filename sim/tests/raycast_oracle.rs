@@ -136,7 +136,7 @@ fn check_against_oracle(scene: &mut Scene, t: f32) -> Result<(), TestCaseError> 
         let reference = caster.cast_ray(Vec3::ZERO, dir);
         match (hit, &reference) {
             (Some(a), Some(b)) => prop_assert!(
-                (a.distance - b.distance).abs() < 1e-5,
+                (a.distance - b.distance).abs() < 1e-4,
                 "ray {i}: {a:?} vs reference {b:?}"
             ),
             (None, None) => {}

@@ -1,0 +1,23 @@
+//! Casts the reference scene's rays three times: a fixed workload for instruction-count
+//! profiling (`valgrind --tool=callgrind --toggle-collect='*cast_all_serial*'`).
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    use vts_sim::raycast::*;
+    let cfg = vts_sim::simulator::reference_config();
+    let mut scene = vts_sim::Scene::build(&cfg.scene, 2.0, 1)?;
+    let p = &cfg.profile;
+    let grid = RayGrid::new(&p.intrinsics, p.width, p.height, 1);
+    let mut caster = Caster::new(
+        scene.meshes().iter().map(BlasMesh::new).collect(),
+        grid.clone(),
+    );
+    let mut inst = Vec::new();
+    scene.pose(0.8, &mut inst);
+    caster.set_static(scene.static_instances());
+    caster.prepare(&inst);
+    let mut hits = vec![None; grid.len()];
+    for _ in 0..3 {
+        caster.cast_all_serial(&mut hits);
+    }
+    println!("{} hits", hits.iter().filter(|h| h.is_some()).count());
+    Ok(())
+}
