@@ -15,9 +15,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     caster.set_static(scene.static_instances());
     caster.prepare(&inst);
     let mut hits = vec![None; grid.len()];
-    for _ in 0..3 {
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(3);
+    let mut best = f64::MAX;
+    for _ in 0..n {
+        let t = std::time::Instant::now();
         caster.cast_all_serial(&mut hits);
+        best = best.min(t.elapsed().as_secs_f64());
     }
+    println!("fastest of {n}: {:.3} ms per frame", best * 1e3);
     println!("{} hits", hits.iter().filter(|h| h.is_some()).count());
     Ok(())
 }

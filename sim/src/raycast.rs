@@ -189,18 +189,24 @@ impl BlasMesh {
                     Walk::Miss(prev)
                 };
             }
-            let t = (w.plane.w - n.dot(o)) / nd;
-            let p = o + t * d;
-            let side = |e: glam::Vec4| Vec3A::from(e.truncate()).dot(p) - e.w;
-            let (s0, s1, s2) = (side(w.edges[0]), side(w.edges[1]), side(w.edges[2]));
-            let (worst, edge) = if s0 <= s1 && s0 <= s2 {
-                (s0, 0)
-            } else if s1 <= s2 {
-                (s1, 1)
-            } else {
-                (s2, 2)
+            // The side of each edge at the plane point p = o + t·d, t = (w − n·o) / (n·d),
+            // scaled by n·d < 0 to stay free of divisions: q = side · (n·d), so inside is
+            // q ≤ 0 and the most violated edge has the largest q.
+            let h = w.plane.w - n.dot(o);
+            let q = |e: glam::Vec4| {
+                let e3 = Vec3A::from(e.truncate());
+                (e3.dot(o) - e.w) * nd + h * e3.dot(d)
             };
-            if worst >= 0.0 {
+            let (q0, q1, q2) = (q(w.edges[0]), q(w.edges[1]), q(w.edges[2]));
+            let (worst, edge) = if q0 >= q1 && q0 >= q2 {
+                (q0, 0)
+            } else if q1 >= q2 {
+                (q1, 1)
+            } else {
+                (q2, 2)
+            };
+            if worst <= 0.0 {
+                let t = h / nd;
                 return if !(t > 0.0 && t.is_finite()) {
                     Walk::GiveUp(cur)
                 } else if t < ray.tmax {
@@ -209,7 +215,7 @@ impl BlasMesh {
                     Walk::Miss(cur)
                 };
             }
-            if worst > -w.grazing {
+            if worst < -w.grazing * nd {
                 // Too close to an edge to trust the sign: let the BVH decide.
                 return Walk::GiveUp(cur);
             }
@@ -535,9 +541,15 @@ fn slab(lo: Vec3A, hi: Vec3A, origin: Vec3A, inv_dir: Vec3A) -> (f32, f32) {
     (tmin, tmax)
 }
 
+/// `obvhs::ray::safe_inverse` on all lanes at once (one vector division).
+#[inline]
 fn safe_inv(d: Vec3A) -> Vec3A {
-    let f = |x: f32| obvhs::ray::safe_inverse(x);
-    Vec3A::new(f(d.x), f(d.y), f(d.z))
+    let tiny = d.abs().cmple(Vec3A::splat(f32::EPSILON));
+    Vec3A::select(
+        tiny,
+        Vec3A::splat(1.0 / f32::EPSILON).copysign(d),
+        Vec3A::ONE / d,
+    )
 }
 
 impl Caster {
@@ -873,5 +885,21 @@ impl Caster {
         let s = self.trace_all(&self.statics, o, d, f32::INFINITY);
         let best = s.map_or(f32::INFINITY, |h| h.distance);
         self.trace_all(&self.prepared, o, d, best).or(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn vector_safe_inverse_equals_obvhs(x in -2.0f32..2.0, y in prop_oneof![Just(0.0f32), Just(-0.0), Just(1e-9), -2.0f32..2.0], z in -1e-6f32..1e-6) {
+            let v = safe_inv(Vec3A::new(x, y, z));
+            for (a, b) in [(v.x, x), (v.y, y), (v.z, z)] {
+                prop_assert_eq!(a, obvhs::ray::safe_inverse(b));
+            }
+        }
     }
 }
