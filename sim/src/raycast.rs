@@ -193,17 +193,16 @@ impl BlasMesh {
             // scaled by n·d < 0 to stay free of divisions: q = side · (n·d), so inside is
             // q ≤ 0 and the most violated edge has the largest q.
             let h = w.plane.w - n.dot(o);
-            let q = |e: glam::Vec4| {
-                let e3 = Vec3A::from(e.truncate());
-                (e3.dot(o) - e.w) * nd + h * e3.dot(d)
-            };
-            let (q0, q1, q2) = (q(w.edges[0]), q(w.edges[1]), q(w.edges[2]));
-            let (worst, edge) = if q0 >= q1 && q0 >= q2 {
-                (q0, 0)
-            } else if q1 >= q2 {
-                (q1, 1)
+            let eo = w.ex * o.x + w.ey * o.y + w.ez * o.z - w.ew;
+            let ed = w.ex * d.x + w.ey * d.y + w.ez * d.z;
+            let q = eo * nd + ed * h;
+            let worst = q.max_element();
+            let edge = if q.x == worst {
+                0
+            } else if q.y == worst {
+                1
             } else {
-                (q2, 2)
+                2
             };
             if worst <= 0.0 {
                 let t = h / nd;
@@ -261,7 +260,12 @@ impl BlasMesh {
 #[derive(Debug, Clone, Copy)]
 struct WalkTri {
     plane: glam::Vec4,
-    edges: [glam::Vec4; 3],
+    /// The three edge lines, one per lane (x, y, z of the normals and the offsets);
+    /// lane 3 is all zero, so its side value is 0 and never decides anything.
+    ex: glam::Vec4,
+    ey: glam::Vec4,
+    ez: glam::Vec4,
+    ew: glam::Vec4,
     /// Distance from an edge under which the walk does not trust the side test, m.
     grazing: f32,
     /// The triangles across edges 0, 1, 2 (`u32::MAX`: none).
@@ -272,14 +276,18 @@ impl WalkTri {
     fn new(t: &Triangle) -> Self {
         let n = t.compute_normal();
         let v = [t.v0, t.v1, t.v2];
-        let edges = std::array::from_fn(|k| {
+        let edges: [glam::Vec4; 3] = std::array::from_fn(|k| {
             let e = n.cross(v[(k + 1) % 3] - v[k]).normalize_or_zero();
             e.extend(e.dot(v[k]))
         });
+        let lane = |f: fn(&glam::Vec4) -> f32| glam::Vec4::new(f(&edges[0]), f(&edges[1]), f(&edges[2]), 0.0);
         let size = (t.v1 - t.v0).length().max((t.v2 - t.v0).length());
         Self {
             plane: n.extend(n.dot(t.v0)),
-            edges,
+            ex: lane(|e| e.x),
+            ey: lane(|e| e.y),
+            ez: lane(|e| e.z),
+            ew: lane(|e| e.w),
             grazing: 1e-6 + 1e-5 * size,
             next: [u32::MAX; 3],
         }
