@@ -179,8 +179,12 @@ impl BlasMesh {
             let Some(w) = self.walk_tris.get(cur as usize) else {
                 return Walk::GiveUp(prev);
             };
-            let n = Vec3A::from(w.plane.truncate());
-            let nd = n.dot(d);
+            // Lanes 0–2: the edge lines; lane 3: the triangle's plane. So `eo` holds each
+            // line's (and the plane's) signed distance of the eye, and `ed` the direction's
+            // component along each normal: lane 3 of `ed` is n·d.
+            let eo = w.ex * o.x + w.ey * o.y + w.ez * o.z - w.ew;
+            let ed = w.ex * d.x + w.ey * d.y + w.ez * d.z;
+            let nd = ed.w;
             if nd >= 0.0 {
                 // Back-facing: stale hint at the start; beyond a silhouette edge later on.
                 return if step == 0 {
@@ -189,12 +193,11 @@ impl BlasMesh {
                     Walk::Miss(prev)
                 };
             }
-            // The side of each edge at the plane point p = o + t·d, t = (w − n·o) / (n·d),
-            // scaled by n·d < 0 to stay free of divisions: q = side · (n·d), so inside is
-            // q ≤ 0 and the most violated edge has the largest q.
-            let h = w.plane.w - n.dot(o);
-            let eo = w.ex * o.x + w.ey * o.y + w.ez * o.z - w.ew;
-            let ed = w.ex * d.x + w.ey * d.y + w.ez * d.z;
+            // The side of each edge at the plane point p = o + t·d, t = h / (n·d) with
+            // h = w − n·o, scaled by n·d < 0 to stay free of divisions: q = side · (n·d), so
+            // inside is q ≤ 0 and the most violated edge has the largest q. Lane 3 comes out
+            // as exactly 0 and decides nothing.
+            let h = -eo.w;
             let q = eo * nd + ed * h;
             let worst = q.max_element();
             let edge = if q.x == worst {
@@ -259,9 +262,8 @@ impl BlasMesh {
 /// edge lines `e_k·p = w_k` (`e_k` inward, unit), edge k running from vertex k to k + 1.
 #[derive(Debug, Clone, Copy)]
 struct WalkTri {
-    plane: glam::Vec4,
-    /// The three edge lines, one per lane (x, y, z of the normals and the offsets);
-    /// lane 3 is all zero, so its side value is 0 and never decides anything.
+    /// The three edge lines in lanes 0–2 and the plane in lane 3 (x, y, z of the unit
+    /// normals, and the offsets).
     ex: glam::Vec4,
     ey: glam::Vec4,
     ez: glam::Vec4,
@@ -280,10 +282,12 @@ impl WalkTri {
             let e = n.cross(v[(k + 1) % 3] - v[k]).normalize_or_zero();
             e.extend(e.dot(v[k]))
         });
-        let lane = |f: fn(&glam::Vec4) -> f32| glam::Vec4::new(f(&edges[0]), f(&edges[1]), f(&edges[2]), 0.0);
+        let plane = n.extend(n.dot(t.v0));
+        let lane = |f: fn(&glam::Vec4) -> f32| {
+            glam::Vec4::new(f(&edges[0]), f(&edges[1]), f(&edges[2]), f(&plane))
+        };
         let size = (t.v1 - t.v0).length().max((t.v2 - t.v0).length());
         Self {
-            plane: n.extend(n.dot(t.v0)),
             ex: lane(|e| e.x),
             ey: lane(|e| e.y),
             ez: lane(|e| e.z),
