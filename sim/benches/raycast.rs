@@ -2,7 +2,8 @@
 //! about 30 000 triangles in a room, Zcam 320×240), one thread.
 //!
 //! `flat_cwbvh` is the simple reference: one obvhs CWBVH over every world-space triangle of
-//! the posed scene, built outside the timed loop, traversed for the same rays.
+//! the posed scene (with obvhs's pre-splitting of large triangles, so the room's big quads do
+//! not bloat it), built outside the timed loop, traversed for the same rays.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use obvhs::{
