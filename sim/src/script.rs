@@ -256,6 +256,18 @@ pub enum Gesture {
         /// Duration, s.
         duration_s: f32,
     },
+    /// Change the hand's shape (open, point, fist) where it is, blending over `duration_s`.
+    Shape {
+        /// Which hand.
+        hand: Side,
+        /// The shape to take.
+        shape: HandShape,
+        /// Start time, s.
+        start_s: f32,
+        /// Blend time, s.
+        #[serde(default = "default_shape_s")]
+        duration_s: f32,
+    },
     /// Lower the arm to rest.
     Rest {
         /// Which hand.
@@ -286,6 +298,9 @@ fn default_flick() -> f32 {
 fn default_rest_s() -> f32 {
     0.6
 }
+fn default_shape_s() -> f32 {
+    0.3
+}
 
 /// Time a hand takes to come up from rest to a gesture's first point, s.
 pub const RAISE_S: f32 = 0.5;
@@ -301,6 +316,7 @@ impl Gesture {
             | Gesture::Hover { hand, .. }
             | Gesture::Flick { hand, .. }
             | Gesture::Push { hand, .. }
+            | Gesture::Shape { hand, .. }
             | Gesture::Rest { hand, .. } => *hand,
         }
     }
@@ -315,6 +331,7 @@ impl Gesture {
             | Gesture::Hover { start_s, .. }
             | Gesture::Flick { start_s, .. }
             | Gesture::Push { start_s, .. }
+            | Gesture::Shape { start_s, .. }
             | Gesture::Rest { start_s, .. } => *start_s,
         }
     }
@@ -349,6 +366,7 @@ impl Gesture {
             | Gesture::Hold { duration_s, .. }
             | Gesture::Hover { duration_s, .. }
             | Gesture::Push { duration_s, .. }
+            | Gesture::Shape { duration_s, .. }
             | Gesture::Rest { duration_s, .. } => pos("duration_s", *duration_s),
             Gesture::Circle {
                 duration_s,
@@ -396,7 +414,7 @@ impl Gesture {
         // Coming up from rest: add a rest key before the first point.
         let from_rest = track.last_before(t0).is_none_or(|k| k.target.is_none());
         let lead_in = |track: &mut HandTrack, first: HandKey| {
-            if from_rest && !matches!(self, Gesture::Rest { .. }) {
+            if from_rest && !matches!(self, Gesture::Rest { .. } | Gesture::Shape { .. }) {
                 if let Some(prev) = track.last_before(t0) {
                     // At rest since `prev`: stay until the raise begins.
                     let rest_until = (t0 - RAISE_S).max(prev.t);
@@ -496,6 +514,25 @@ impl Gesture {
                 );
                 track.push(k);
             }
+            Gesture::Shape {
+                shape, duration_s, ..
+            } => {
+                let prev = track.last_before(t0).copied().unwrap_or(HandKey {
+                    t: 0.0,
+                    target: None,
+                    effector: Effector::Palm,
+                    shape: HandShape::Open,
+                    facing: Facing::Rest,
+                    ease: Ease::InOut,
+                });
+                track.push(HandKey { t: t0, ..prev });
+                track.push(HandKey {
+                    t: t0 + duration_s,
+                    shape,
+                    ease: Ease::InOut,
+                    ..prev
+                });
+            }
             Gesture::Rest { duration_s, .. } => {
                 if let Some(prev) = track.last_before(t0).copied() {
                     track.push(HandKey { t: t0, ..prev });
@@ -564,6 +601,28 @@ mod tests {
         assert!((z(2.0) - 0.85).abs() < 1e-6);
         // Before the raise the arm is at rest.
         assert!(right.sample(0.2).to.is_none());
+    }
+
+    #[test]
+    fn a_shape_change_blends_in_place() {
+        let hold = Gesture::Hold {
+            hand: Side::Left,
+            at: [0.1, 0.0, 0.9],
+            start_s: 0.0,
+            duration_s: 1.0,
+        };
+        let fist = Gesture::Shape {
+            hand: Side::Left,
+            shape: HandShape::Fist,
+            start_s: 1.0,
+            duration_s: 0.4,
+        };
+        let [left, _] = tracks_from_gestures(&[hold, fist]).expect("valid");
+        let mid = left.sample(1.2);
+        assert_eq!(mid.shapes, (HandShape::Point, HandShape::Fist));
+        assert!(mid.s > 0.0 && mid.s < 1.0);
+        assert_eq!(mid.to, Some(Vec3::new(0.1, 0.0, 0.9)));
+        assert_eq!(left.sample(2.0).shapes.1, HandShape::Fist);
     }
 
     #[test]

@@ -210,7 +210,6 @@ fn hand_shapes_and_a_second_person_render_as_parry_says() {
         }),
         gestures: vec![],
     });
-    let _ = HandShape::Fist;
     let mut scene = Scene::build(&spec, 1.0, 3).expect("scene");
     for t in [0.1f32, 0.45, 0.9] {
         check_against_oracle(&mut scene, t).expect("matches parry");
