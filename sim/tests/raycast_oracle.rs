@@ -198,6 +198,12 @@ fn hand_shapes_and_a_second_person_render_as_parry_says() {
         start_s: 0.2,
         duration_s: 0.3,
     });
+    spec.people[0].gestures.push(Gesture::Shape {
+        hand: Side::Right,
+        shape: HandShape::Fist,
+        start_s: 0.3,
+        duration_s: 0.3,
+    });
     spec.people.push(ActorSpec {
         body: BodyParams::default(),
         position_m: [-1.5, 2.4],
