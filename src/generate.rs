@@ -45,15 +45,7 @@ pub fn generate(
     let config = scenario.sim_config(threads)?;
     let p = config.profile.clone();
     let mut sim = Simulator::new(config)?;
-    let meta = RecordingMeta::new(
-        &p.name,
-        p.width,
-        p.height,
-        p.fps,
-        p.intrinsics,
-        p.kind,
-        p.encoding,
-    );
+    let meta = RecordingMeta::for_profile(&p);
     let mut writer = RecordingWriter::create(out, meta)?;
     let staging = writer.staging_dir().to_path_buf();
     let io = |path: &Path| {

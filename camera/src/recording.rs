@@ -57,6 +57,20 @@ pub struct RecordingMeta {
 }
 
 impl RecordingMeta {
+    /// A sidecar for frames of `profile` as it stands (size, rate, intrinsics, encoding).
+    pub fn for_profile(profile: &crate::SensorProfile) -> Self {
+        let p = profile;
+        Self::new(
+            &p.name,
+            p.width,
+            p.height,
+            p.fps,
+            p.intrinsics,
+            p.kind,
+            p.encoding,
+        )
+    }
+
     /// A sidecar for a stream of `width × height` frames (frame count filled in by the writer).
     pub fn new(
         profile: &str,
@@ -452,15 +466,7 @@ mod tests {
     use crate::{DepthWindow, SensorProfile};
 
     fn meta_for(p: &SensorProfile) -> RecordingMeta {
-        RecordingMeta::new(
-            &p.name,
-            p.width,
-            p.height,
-            p.fps,
-            p.intrinsics,
-            p.kind,
-            p.encoding,
-        )
+        RecordingMeta::for_profile(p)
     }
 
     fn frame_for(p: &SensorProfile, seq: u64) -> DepthFrame {

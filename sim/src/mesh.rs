@@ -21,6 +21,28 @@ fn ring_dir(j: usize, n: usize) -> (f32, f32) {
 }
 
 impl Mesh {
+    /// Triangulates vertices laid out as: bottom pole, `rings` rings of `segments` vertices
+    /// (bottom to top, in the order the generators emit them), top pole; outward winding.
+    fn stitch_rings(&mut self, rings: usize, segments: usize) {
+        let top = (self.positions.len() - 1) as u32;
+        let idx = |ring: usize, j: usize| 1 + (ring * segments + j % segments) as u32;
+        for j in 0..segments {
+            self.triangles.push([0, idx(0, j + 1), idx(0, j)]);
+        }
+        for ring in 0..rings - 1 {
+            for j in 0..segments {
+                let (a, b) = (idx(ring, j), idx(ring, j + 1));
+                let (c, d) = (idx(ring + 1, j), idx(ring + 1, j + 1));
+                self.triangles.push([a, b, d]);
+                self.triangles.push([a, d, c]);
+            }
+        }
+        for j in 0..segments {
+            self.triangles
+                .push([top, idx(rings - 1, j), idx(rings - 1, j + 1)]);
+        }
+    }
+
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
@@ -85,25 +107,8 @@ impl Mesh {
                 m.positions.push(Vec3::new(r * c * sx, y, -r * s * sz));
             }
         }
-        let top = m.positions.len() as u32;
         m.positions.push(Vec3::new(0.0, profile[n - 1].0, 0.0));
-        let rings = n - 2;
-        let idx = |ring: usize, j: usize| 1 + (ring * segments + j % segments) as u32;
-        for j in 0..segments {
-            m.triangles.push([0, idx(0, j + 1), idx(0, j)]);
-        }
-        for ring in 0..rings - 1 {
-            for j in 0..segments {
-                let (a, b) = (idx(ring, j), idx(ring, j + 1));
-                let (c, d) = (idx(ring + 1, j), idx(ring + 1, j + 1));
-                m.triangles.push([a, b, d]);
-                m.triangles.push([a, d, c]);
-            }
-        }
-        for j in 0..segments {
-            m.triangles
-                .push([top, idx(rings - 1, j), idx(rings - 1, j + 1)]);
-        }
+        m.stitch_rings(n - 2, segments);
         m
     }
 
@@ -170,25 +175,8 @@ impl Mesh {
                 ));
             }
         }
-        let top = m.positions.len() as u32;
         m.positions.push(Vec3::new(0.0, half.y, 0.0));
-        let inner = rings - 1;
-        let idx = |ring: usize, j: usize| 1 + (ring * segments + j % segments) as u32;
-        for j in 0..segments {
-            m.triangles.push([0, idx(0, j + 1), idx(0, j)]);
-        }
-        for ring in 0..inner - 1 {
-            for j in 0..segments {
-                let (a, b) = (idx(ring, j), idx(ring, j + 1));
-                let (c, d) = (idx(ring + 1, j), idx(ring + 1, j + 1));
-                m.triangles.push([a, b, d]);
-                m.triangles.push([a, d, c]);
-            }
-        }
-        for j in 0..segments {
-            m.triangles
-                .push([top, idx(inner - 1, j), idx(inner - 1, j + 1)]);
-        }
+        m.stitch_rings(rings - 1, segments);
         m
     }
 
