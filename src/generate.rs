@@ -6,6 +6,10 @@
 //! truth.jsonl          one JSON object per frame: frame, time_s, hands (see vts_sim::HandTruth)
 //! labels/<t>.png       8-bit label image per frame (0 background, 1 body, 2 left hand,
 //!                      3 right hand, 4 prop)
+//! flags/<t>.png        8-bit sensor flags per pixel (1 saturated, 2 wrapped, 4 invalid,
+//!                      8 mixed, 16 outside the range; see vts_sim::sensor::flags)
+//! sigma/<t>.png        16-bit predicted depth σ per pixel in 0.1 mm (physical model only)
+//! amplitude/<t>.png    16-bit amplitude in units of 16 electrons (physical model only)
 //! scenario.toml        the scenario that made it
 //! ```
 //!
@@ -52,8 +56,19 @@ pub fn generate(
         let path = path.to_path_buf();
         move |source| HarnessError::Io { path, source }
     };
-    let labels_dir = staging.join("labels");
-    std::fs::create_dir_all(&labels_dir).map_err(io(&labels_dir))?;
+    let physical = matches!(
+        sim.config().sensor,
+        vts_sim::sensor::SensorModel::Physical(_)
+    );
+    let dirs: Vec<&str> = if physical {
+        vec!["labels", "flags", "sigma", "amplitude"]
+    } else {
+        vec!["labels", "flags"]
+    };
+    for d in &dirs {
+        let dir = staging.join(d);
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    }
     let truth_path = staging.join("truth.jsonl");
     let truth_file = std::fs::File::create(&truth_path).map_err(io(&truth_path))?;
     let mut truth_out = std::io::BufWriter::new(truth_file);
@@ -63,20 +78,46 @@ pub fn generate(
     let total = sim.frame_count();
     let mut frame = sim.blank_frame()?;
     let mut truth = vts_sim::Truth::default();
-    let mut labels = DepthSamples::Codes8(Vec::new());
+    let mut bytes = DepthSamples::Codes8(Vec::new());
+    let mut words = DepthSamples::Unit16(Vec::new());
     for i in 0..total {
         sim.render_into(i, &mut frame, &mut truth)?;
         writer.write(&frame)?;
-        if let DepthSamples::Codes8(v) = &mut labels {
-            v.clear();
-            v.extend_from_slice(&truth.labels);
+        let name = frame_file_name(frame.timestamp_s);
+        for (dir, src) in [("labels", &truth.labels), ("flags", &truth.flags)] {
+            if let DepthSamples::Codes8(v) = &mut bytes {
+                v.clear();
+                v.extend_from_slice(src);
+            }
+            write_png_gray(&staging.join(dir).join(&name), p.width, p.height, &bytes)?;
         }
-        write_png_gray(
-            &labels_dir.join(frame_file_name(frame.timestamp_s)),
-            p.width,
-            p.height,
-            &labels,
-        )?;
+        if physical {
+            if let DepthSamples::Unit16(v) = &mut words {
+                v.clear();
+                v.extend(
+                    truth
+                        .sigma_m
+                        .iter()
+                        .map(|s| (s * 1e4).round().clamp(0.0, 65535.0) as u16),
+                );
+            }
+            write_png_gray(
+                &staging.join("sigma").join(&name),
+                p.width,
+                p.height,
+                &words,
+            )?;
+            if let (Some(a), DepthSamples::Unit16(v)) = (frame.amplitude(), &mut words) {
+                v.clear();
+                v.extend_from_slice(a);
+            }
+            write_png_gray(
+                &staging.join("amplitude").join(&name),
+                p.width,
+                p.height,
+                &words,
+            )?;
+        }
         let line = serde_json::to_string(&truth).map_err(|e| HarnessError::Io {
             path: truth_path.clone(),
             source: std::io::Error::other(e),

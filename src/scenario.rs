@@ -12,7 +12,7 @@ use vts_camera::SensorProfile;
 use vts_sim::actor::ActorSpec;
 use vts_sim::props::PropSpec;
 use vts_sim::room::RoomSpec;
-use vts_sim::sensor::SensorModel;
+use vts_sim::sensor::{Radiometry, SensorModel};
 use vts_sim::{SceneSpec, SimConfig, TouchPlane};
 
 use crate::HarnessError;
@@ -34,6 +34,24 @@ pub struct SensorSection {
     /// Rays per pixel along each axis (1 to 4).
     #[serde(default = "one")]
     pub rays_per_pixel_axis: u32,
+    /// `physical` (the profile's measuring principle with noise) or `ideal` (exact
+    /// distances, quantised).
+    #[serde(default)]
+    pub model: ModelChoice,
+    /// Radiometric parameters replacing the profile's preset (all keys then required).
+    #[serde(default)]
+    pub radiometry: Option<Radiometry>,
+}
+
+/// Which sensor model a scenario uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelChoice {
+    /// Noise, saturation, wrapping, flying pixels, as the profile's principle gives them.
+    #[default]
+    Physical,
+    /// Exact distances, quantised.
+    Ideal,
 }
 
 fn one() -> u32 {
@@ -217,6 +235,11 @@ impl Scenario {
                 )
             }
         }
+        if let Some(r) = &self.sensor.radiometry {
+            if let Err(e) = r.validate() {
+                return err("signal_at_1m_e", e.to_string());
+            }
+        }
         if !(0.1..=4.0).contains(&self.detail) {
             return err(
                 "detail",
@@ -245,9 +268,18 @@ impl Scenario {
 
     /// The simulator configuration for `threads` worker threads (0: all cores).
     pub fn sim_config(&self, threads: usize) -> Result<SimConfig, HarnessError> {
+        let profile = self.profile()?;
+        let sensor = match self.sensor.model {
+            ModelChoice::Ideal => SensorModel::Ideal,
+            ModelChoice::Physical => SensorModel::Physical(
+                self.sensor
+                    .radiometry
+                    .unwrap_or_else(|| Radiometry::for_profile(&profile)),
+            ),
+        };
         Ok(SimConfig {
-            profile: self.profile()?,
-            sensor: SensorModel::Ideal,
+            profile,
+            sensor,
             rays_per_pixel_axis: self.sensor.rays_per_pixel_axis,
             scene: SceneSpec {
                 room: self.room.clone(),

@@ -299,6 +299,23 @@ impl DepthFrame {
         self.amplitude = amplitude;
         Ok(())
     }
+    /// Copies `src` into the frame's amplitude image, reusing its buffer when it has one;
+    /// `src` must have `width × height` samples.
+    pub fn fill_amplitude(&mut self, src: &[u16]) -> Result<(), CameraError> {
+        let n = self.width as usize * self.height as usize;
+        if src.len() != n {
+            return Err(CameraError::Samples {
+                context: "DepthFrame::fill_amplitude".into(),
+                message: format!("{} samples; expected {n}", src.len()),
+            });
+        }
+        match &mut self.amplitude {
+            Some(a) => a.copy_from_slice(src),
+            None => self.amplitude = Some(src.to_vec()),
+        }
+        Ok(())
+    }
+
     /// Number of samples that hold a measurement.
     pub fn valid_count(&self) -> usize {
         match &self.samples {

@@ -27,5 +27,5 @@ mod source;
 pub use error::{CameraError, SourceError};
 pub use frame::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, DepthWindow};
 pub use intrinsics::{Distortion, Intrinsics};
-pub use profile::{MeasurementPrinciple, SensorProfile};
+pub use profile::{MeasurementPrinciple, SensorProfile, SPEED_OF_LIGHT};
 pub use source::DepthSource;

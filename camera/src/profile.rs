@@ -108,7 +108,7 @@ impl SensorProfile {
     }
 
     /// A 20 MHz continuous-wave camera modelled on the MESA SwissRanger SR4000 geometry:
-    /// 176×144, unambiguous range c/2f = 7.49 m, 16-bit samples in 0.1 mm.
+    /// 176×144, unambiguous range c/2f = 7.49 m, 16-bit samples in 0.125 mm (65 535 counts reach 8.19 m, past the 7.49 m wrap).
     pub fn cw20() -> Self {
         let f = 20.0e6;
         Self {
@@ -118,7 +118,7 @@ impl SensorProfile {
             fps: 30.0,
             intrinsics: Intrinsics::from_hfov(176, 144, 43.6),
             kind: DepthKind::Radial,
-            encoding: DepthEncoding::Unit16 { unit_m: 0.0001 },
+            encoding: DepthEncoding::Unit16 { unit_m: 0.000125 },
             principle: MeasurementPrinciple::ContinuousWave {
                 modulation_hz: vec![f],
             },
@@ -127,7 +127,7 @@ impl SensorProfile {
             provenance: vec![
                 "176x144 pixels, 43.6 deg horizontal field of view, 4 mm repeatability (1 sigma) at its reference conditions: MESA Imaging SR4000 data sheet".into(),
                 "20 MHz modulation (unambiguous range 7.49 m): as for the SR3000 and the SR4000's long-range variants; chosen for this profile".into(),
-                "30 Hz, 0.1 mm unit, radial samples, 0.1 m minimum range, square pixels, no distortion: assumed".into(),
+                "30 Hz, 0.125 mm unit, radial samples, 0.1 m minimum range, square pixels, no distortion: assumed".into(),
             ],
         }
     }

@@ -50,6 +50,10 @@ pub struct ActorSpec {
     /// The hands' gestures.
     #[serde(default)]
     pub gestures: Vec<Gesture>,
+    /// Reflectance of the skin at the sensor's wavelength (default 0.55; darker skin
+    /// reflects less, down to about 0.2 at 850 nm).
+    #[serde(default)]
+    pub skin_albedo: Option<f32>,
 }
 
 fn sway() -> f32 {
@@ -86,6 +90,12 @@ impl Actor {
             return Err(SimError::Invalid(format!(
                 "person position_m {:?}; expected [x, z] with z > 0.2 m (in front of the camera)",
                 spec.position_m
+            )));
+        }
+        if spec.skin_albedo.is_some_and(|a| !(0.0..=1.0).contains(&a)) {
+            return Err(SimError::Invalid(format!(
+                "person skin_albedo {:?}; expected 0 to 1",
+                spec.skin_albedo
             )));
         }
         if !(0.0..=0.2).contains(&spec.sway_m) {

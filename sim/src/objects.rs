@@ -61,4 +61,7 @@ pub struct ObjectInfo {
     pub label: Label,
     /// Surface material.
     pub material: Material,
+    /// Diffuse reflectance at the sensor's wavelength, 0–1 (the material's, unless the
+    /// scenario overrides it).
+    pub albedo: f32,
 }

@@ -60,6 +60,10 @@ pub struct RoomSpec {
     /// Number of boxes placed along the back wall (positions from the scenario's seed).
     #[serde(default)]
     pub clutter: u32,
+    /// Reflectance of the back and side walls at the sensor's wavelength (default: white
+    /// paint, 0.8).
+    #[serde(default)]
+    pub wall_albedo: Option<f32>,
 }
 
 fn camera_height() -> f32 {
@@ -84,6 +88,7 @@ impl Default for RoomSpec {
             side_walls: true,
             desk: None,
             clutter: 0,
+            wall_albedo: None,
         }
     }
 }
@@ -119,6 +124,9 @@ impl RoomSpec {
             chk("desk height_m", d.height_m, 0.2, self.camera_height_m + 1.0)?;
             chk("desk width_m", d.width_m, 0.1, self.width_m)?;
             chk("desk depth_m", d.depth_m, 0.1, 3.0)?;
+        }
+        if let Some(a) = self.wall_albedo {
+            chk("wall_albedo", a, 0.0, 1.0)?;
         }
         if self.clutter > 64 {
             return Err(SimError::Invalid(format!(

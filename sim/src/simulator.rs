@@ -11,7 +11,7 @@ use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError};
 use crate::objects::Label;
 use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid};
 use crate::scene::{Scene, SceneSpec};
-use crate::sensor::SensorModel;
+use crate::sensor::{SensorInputs, SensorModel, SensorOutputs};
 use crate::truth::{HandTruth, TouchPlane, Truth};
 use crate::{Side, SimError};
 
@@ -44,6 +44,8 @@ pub struct Simulator {
     caster: Caster,
     instances: Vec<Instance>,
     hits: Vec<Option<Hit>>,
+    albedo: Vec<f32>,
+    outputs: SensorOutputs,
     pool: rayon::ThreadPool,
 }
 
@@ -82,12 +84,18 @@ impl Simulator {
                 SimError::Invalid(format!("thread pool of {} threads: {e}", config.threads))
             })?;
         pool.install(|| caster.set_static(scene.static_instances()));
+        if let SensorModel::Physical(r) = &config.sensor {
+            r.validate()?;
+        }
+        let albedo = scene.objects().iter().map(|o| o.albedo).collect();
         Ok(Self {
             config,
             scene,
             caster,
             instances: Vec::new(),
             hits,
+            albedo,
+            outputs: SensorOutputs::default(),
             pool,
         })
     }
@@ -147,12 +155,27 @@ impl Simulator {
         let caster = &self.caster;
         let hits = &mut self.hits;
         self.pool.install(|| caster.cast_all(hits));
-        self.config
-            .sensor
-            .measure(&self.config.profile, self.caster.grid(), &self.hits, frame)?;
+        let inputs = SensorInputs {
+            profile: &self.config.profile,
+            grid: self.caster.grid(),
+            hits: &self.hits,
+            albedo: &self.albedo,
+            seed: self.config.seed,
+            frame: i,
+        };
+        let (sensor, outputs) = (&self.config.sensor, &mut self.outputs);
+        self.pool
+            .install(|| sensor.measure(&inputs, frame, outputs))?;
+        if matches!(self.config.sensor, SensorModel::Physical(_)) {
+            frame.fill_amplitude(&self.outputs.amplitude)?;
+        }
         frame.sequence = i;
         frame.timestamp_s = self.frame_time(i);
         self.fill_truth(i, truth);
+        truth.flags.clear();
+        truth.flags.extend_from_slice(&self.outputs.flags);
+        truth.sigma_m.clear();
+        truth.sigma_m.extend_from_slice(&self.outputs.sigma_m);
         Ok(())
     }
 
@@ -268,6 +291,7 @@ pub fn reference_config() -> SimConfig {
                 yaw_deg: 0.0,
                 sway_m: 0.01,
                 walk: None,
+                skin_albedo: None,
                 gestures: vec![
                     Gesture::Tap {
                         hand: Side::Right,

@@ -91,4 +91,12 @@ pub struct Truth {
     /// recording stores it as a PNG).
     #[serde(skip)]
     pub labels: Vec<u8>,
+    /// Per-pixel [`crate::sensor::flags`] (saturated, wrapped, invalid, mixed, outside);
+    /// not serialised (the recording stores it as a PNG).
+    #[serde(skip)]
+    pub flags: Vec<u8>,
+    /// Per-pixel predicted depth σ, metres (0 where nothing is reported or for the ideal
+    /// sensor); not serialised.
+    #[serde(skip)]
+    pub sigma_m: Vec<f32>,
 }

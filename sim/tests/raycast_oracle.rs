@@ -34,6 +34,7 @@ fn scene_spec(x: f32, z: f32, yaw: f32, l: [f32; 3], r: [f32; 3], height: f32) -
             yaw_deg: yaw,
             sway_m: 0.01,
             walk: None,
+            skin_albedo: None,
             gestures: vec![
                 Gesture::Hold {
                     hand: Side::Left,
@@ -209,6 +210,7 @@ fn hand_shapes_and_a_second_person_render_as_parry_says() {
         position_m: [-1.5, 2.4],
         yaw_deg: 0.0,
         sway_m: 0.0,
+        skin_albedo: None,
         walk: Some(vts_sim::actor::WalkSpec {
             to_m: [1.5, 2.4],
             start_s: 0.0,

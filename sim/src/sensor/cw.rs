@@ -1,0 +1,129 @@
+//! Continuous-wave measurement: four correlation samples per modulation frequency.
+//!
+//! For a pixel whose rays return amplitudes `a_i` at distances `d_i` (phases
+//! `φ_i = 4π·f·d_i / c`), the sensor integrates their sum: with the phasor
+//! `A = Σ a_i·e^{iφ_i}` and the background `B = Σ B_i` (see [`super::radiometry`]),
+//!
+//! ```text
+//! D_k = B + Re(A · e^{ikπ/2}),  k = 0..3        D0 = B + Ar, D1 = B − Ai, D2 = B − Ar, D3 = B + Ai
+//! ```
+//!
+//! each with shot noise. Demodulation: `φ = atan2(D3 − D1, D0 − D2)` in [0, 2π),
+//! `d = c·φ / (4π·f)` (so distances wrap at c / 2f), amplitude `a = ½·√((D0 − D2)² + (D1 − D3)²)`.
+//! The depth noise that follows is Lange's `σ_d = c / (4√2·π·f) · √B / a`, which is the σ
+//! reported per pixel. With several frequencies (Kinect v2) the lowest gives a coarse
+//! distance and each higher one refines it: `n = round((d − d_f) / R_f)`, `d = d_f + n·R_f`.
+
+use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
+use vts_camera::SensorProfile;
+use vts_camera::SPEED_OF_LIGHT as C;
+
+use super::{encode_distance, flags, PixelRays, PixelResult, Radiometry};
+
+/// Lange's constant c / (4√2·π·f), metres: σ_d = constant · √B / a.
+pub fn lange_constant(modulation_hz: f64) -> f32 {
+    (C / (4.0 * std::f64::consts::SQRT_2 * std::f64::consts::PI * modulation_hz)) as f32
+}
+
+/// Most frequencies a profile may use.
+pub const MAX_FREQUENCIES: usize = 4;
+
+pub(super) fn measure_pixel<R: Rng>(
+    profile: &SensorProfile,
+    rad: &Radiometry,
+    freqs: &[f64],
+    rays: &PixelRays,
+    rng: &mut R,
+) -> PixelResult {
+    let spp = rays.hits.len();
+    let nf = freqs.len().min(MAX_FREQUENCIES);
+    let centre = rays.first_ray + spp / 2;
+    let mut ar = [0.0f32; MAX_FREQUENCIES];
+    let mut ai = [0.0f32; MAX_FREQUENCIES];
+    let mut b = 0.0f32;
+    let mut any = false;
+    for (k, h) in rays.hits.iter().enumerate() {
+        match h {
+            Some(h) => {
+                any = true;
+                let dir = rays.grid.dir(rays.first_ray + k);
+                let albedo = rays.albedo.get(h.object as usize).copied().unwrap_or(0.5);
+                let a = rad.amplitude(h.distance, albedo, -h.normal.dot(dir), dir.z) / spp as f32;
+                b += a / rad.contrast + (rad.ambient_e * albedo + rad.dark_e) / spp as f32;
+                for f in 0..nf {
+                    let phase = (4.0 * std::f64::consts::PI * freqs[f] * h.distance as f64 / C)
+                        % std::f64::consts::TAU;
+                    let (s, c) = (phase as f32).sin_cos();
+                    ar[f] += a * c;
+                    ai[f] += a * s;
+                }
+            }
+            None => b += rad.dark_e / spp as f32,
+        }
+    }
+    let mut out = PixelResult::default();
+    if rays.mixed() {
+        out.flags |= flags::MIXED;
+    }
+    let lowest = freqs.iter().cloned().fold(f64::INFINITY, f64::min);
+    if let Some(h) = rays.hits.get(spp / 2).copied().flatten() {
+        if (h.distance as f64) > C / (2.0 * lowest) {
+            out.flags |= flags::WRAPPED;
+        }
+    }
+    if !any || nf == 0 {
+        out.flags |= flags::INVALID;
+        return out;
+    }
+    // Measure each frequency; keep (f, wrapped distance) sorted by frequency afterwards.
+    let mut measured = [(0.0f64, 0.0f64); MAX_FREQUENCIES];
+    let mut amplitude = 0.0f32;
+    for f in 0..nf {
+        let d = [b + ar[f], b - ai[f], b - ar[f], b + ai[f]];
+        if d.iter().any(|&v| v > rad.full_well_e) {
+            out.flags |= flags::SATURATED;
+            return out;
+        }
+        let n: [f32; 4] = std::array::from_fn(|k| {
+            d[k] + d[k].max(0.0).sqrt() * rng.sample::<f32, _>(StandardNormal)
+        });
+        let (x, y) = (n[0] - n[2], n[3] - n[1]);
+        let amp = 0.5 * (x * x + y * y).sqrt();
+        if f == 0 {
+            amplitude = amp;
+        }
+        if amp < rad.min_amplitude_e {
+            out.amplitude_e = amp;
+            out.flags |= flags::INVALID;
+            return out;
+        }
+        let mut phase = (y as f64).atan2(x as f64);
+        if phase < 0.0 {
+            phase += std::f64::consts::TAU;
+        }
+        measured[f] = (
+            freqs[f],
+            C * phase / (4.0 * std::f64::consts::PI * freqs[f]),
+        );
+    }
+    let list = &mut measured[..nf];
+    list.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let mut dist = list[0].1;
+    for &(f, df) in &list[1..] {
+        let range = C / (2.0 * f);
+        dist = df + ((dist - df) / range).round() * range;
+    }
+    let (fmax, _) = list[nf - 1];
+    let idx = freqs.iter().position(|&f| f == fmax).unwrap_or(0);
+    let a_true = (ar[idx] * ar[idx] + ai[idx] * ai[idx]).sqrt();
+    out.amplitude_e = amplitude;
+    out.sigma_m = lange_constant(fmax) * b.sqrt() / a_true.max(1e-6);
+    let (raw, f) = encode_distance(profile, rays.grid, centre, dist as f32);
+    out.raw = raw;
+    out.flags |= f;
+    if raw == 0 {
+        out.sigma_m = 0.0;
+    }
+    out
+}
