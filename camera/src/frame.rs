@@ -98,16 +98,17 @@ impl DepthEncoding {
                 if metres < window.near_m || metres > window.far_m {
                     return 0;
                 }
-                let steps = ((metres - window.near_m) / window.step_m()).round();
-                (255.0 - steps).clamp(1.0, 255.0) as u16
+                // Non-negative here, so adding ½ and truncating rounds to nearest (ties up)
+                // without a libm call.
+                let steps = ((metres - window.near_m) / window.step_m() + 0.5) as i32;
+                (255 - steps).clamp(1, 255) as u16
             }
             DepthEncoding::Unit16 { unit_m } => {
-                let counts = (metres as f64 / unit_m).round();
-                if (1.0..=65535.0).contains(&counts) {
-                    counts as u16
-                } else {
-                    0
+                let x = metres as f64 / unit_m;
+                if !(0.5..65535.5).contains(&x) {
+                    return 0;
                 }
+                (x + 0.5) as u16
             }
         }
     }

@@ -80,6 +80,9 @@ pub struct SensorOutputs {
     /// [`flags`] bits.
     pub flags: Vec<u8>,
     raw: Vec<u16>,
+    /// Per ray: cos^n of its angle off the axis, and the n it was computed for.
+    falloff: Vec<f32>,
+    falloff_power: f32,
 }
 
 /// Electrons per count of the amplitude image.
@@ -100,6 +103,8 @@ pub(crate) struct PixelRays<'a> {
     pub first_ray: usize,
     pub grid: &'a RayGrid,
     pub albedo: &'a [f32],
+    /// cos^n off-axis falloff per ray (empty for the ideal model).
+    pub falloff: &'a [f32],
 }
 
 impl PixelRays<'_> {
@@ -149,6 +154,15 @@ impl SensorModel {
         out.sigma_m.resize(n, 0.0);
         out.flags.resize(n, 0);
         out.raw.resize(n, 0);
+        if let SensorModel::Physical(rad) = self {
+            if out.falloff.len() != g.len() || out.falloff_power != rad.falloff_power {
+                out.falloff = (0..g.len())
+                    .map(|i| g.dir(i).z.max(0.0).powf(rad.falloff_power))
+                    .collect();
+                out.falloff_power = rad.falloff_power;
+            }
+        }
+        let falloff = &out.falloff;
         let spp = g.samples_per_pixel();
         let model = *self;
         let rows = out
@@ -159,7 +173,7 @@ impl SensorModel {
             .zip(out.flags.par_chunks_mut(w))
             .enumerate();
         rows.for_each(|(y, (((raw, amp), sigma), fl))| {
-            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(
                 inputs.seed
                     ^ inputs.frame.wrapping_mul(0x9e37_79b9_7f4a_7c15)
                     ^ (y as u64).wrapping_mul(0xd1b5_4a32_d192_ed03),
@@ -171,6 +185,7 @@ impl SensorModel {
                     first_ray: pix * spp,
                     grid: g,
                     albedo: inputs.albedo,
+                    falloff,
                 };
                 let r = match model {
                     SensorModel::Ideal => ideal::measure_pixel(inputs.profile, &rays),
@@ -184,9 +199,8 @@ impl SensorModel {
                     },
                 };
                 raw[x] = r.raw;
-                amp[x] = (r.amplitude_e / AMPLITUDE_UNIT_E)
-                    .round()
-                    .clamp(0.0, 65535.0) as u16;
+                // `as` saturates; +½ rounds the non-negative value without a libm call.
+                amp[x] = (r.amplitude_e / AMPLITUDE_UNIT_E + 0.5) as u16;
                 sigma[x] = r.sigma_m;
                 fl[x] = r.flags;
             }

@@ -127,18 +127,11 @@ impl Radiometry {
         }
     }
 
-    /// Amplitude `a` (electrons) of a return.
+    /// Amplitude `a` (electrons) of a return; `falloff` is `cos^n α` of its ray.
     #[inline]
-    pub fn amplitude(
-        &self,
-        distance_m: f32,
-        albedo: f32,
-        cos_incidence: f32,
-        cos_off_axis: f32,
-    ) -> f32 {
+    pub fn amplitude(&self, distance_m: f32, albedo: f32, cos_incidence: f32, falloff: f32) -> f32 {
         let r2 = (distance_m * distance_m).max(1e-6);
-        self.signal_at_1m_e * albedo * cos_incidence.max(0.0) / r2
-            * cos_off_axis.max(0.0).powf(self.falloff_power)
+        self.signal_at_1m_e * albedo * cos_incidence.max(0.0) / r2 * falloff
     }
 
     /// Background level `B` (electrons per sample) under an amplitude `a` from a surface of
