@@ -328,6 +328,7 @@ mod tests {
             (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.2]\n[[people.gestures]]\nkind = \"wave\"\nhand = \"left\"\n"), &["bad.toml:", "wave", "tap"]),
             (&BASE.replace("[sensor]\n", "[sensor]\nrays_per_pixel_axis = 9\n"), &["bad.toml:4:1", "1 to 4"]),
             (&BASE.replace("name = \"x\"\n", ""), &["bad.toml:", "name"]),
+            (&BASE.replace("[sensor]\n", "[sensor]\nmodel = \"exact\"\n"), &["bad.toml:4:", "exact", "physical", "ideal"]),
         ];
         for (text, needles) in cases {
             let msg = error_of(text);
