@@ -41,6 +41,10 @@ pub struct SensorSection {
     /// Radiometric parameters replacing the profile's preset (all keys then required).
     #[serde(default)]
     pub radiometry: Option<Radiometry>,
+    /// Continuous-wave sensors: milliseconds between the four phase images (fast motion
+    /// smears); absent: all four at once.
+    #[serde(default)]
+    pub phase_interval_ms: Option<f32>,
 }
 
 /// Which sensor model a scenario uses.
@@ -235,6 +239,16 @@ impl Scenario {
                 )
             }
         }
+        if let Some(ms) = self.sensor.phase_interval_ms {
+            let frame_ms = 1000.0
+                / self
+                    .sensor
+                    .fps
+                    .unwrap_or(self.profile().map(|p| p.fps).unwrap_or(30.0));
+            if !(ms > 0.0 && 3.0 * ms < frame_ms) {
+                return err("phase_interval_ms", format!("phase_interval_ms = {ms}; expected more than 0 and under a third of the frame time ({frame_ms:.1} ms)"));
+            }
+        }
         if let Some(r) = &self.sensor.radiometry {
             if let Err(e) = r.validate() {
                 return err("signal_at_1m_e", e.to_string());
@@ -291,6 +305,7 @@ impl Scenario {
             duration_s: self.duration_s,
             seed: self.seed,
             threads,
+            phase_interval_s: self.sensor.phase_interval_ms.map(|ms| ms / 1000.0),
         })
     }
 }

@@ -34,6 +34,10 @@ pub struct SimConfig {
     pub seed: u64,
     /// Worker threads for ray casting (0: rayon's default).
     pub threads: usize,
+    /// Continuous-wave sensors only: take the four phase images `Δ` apart (seconds), each
+    /// from its own ray cast, so fast motion smears as on a real sensor. `None`: all four
+    /// at the frame's time.
+    pub phase_interval_s: Option<f32>,
 }
 
 /// The simulator.
@@ -44,6 +48,8 @@ pub struct Simulator {
     caster: Caster,
     instances: Vec<Instance>,
     hits: Vec<Option<Hit>>,
+    /// The later phase images' hits, when staggered.
+    phase_hits: Vec<Vec<Option<Hit>>>,
     albedo: Vec<f32>,
     outputs: SensorOutputs,
     pool: rayon::ThreadPool,
@@ -88,12 +94,35 @@ impl Simulator {
             r.validate()?;
         }
         let albedo = scene.objects().iter().map(|o| o.albedo).collect();
+        let staggered = match config.phase_interval_s {
+            None => false,
+            Some(dt) => {
+                let frame_s = 1.0 / config.profile.fps;
+                if !(dt > 0.0 && 3.0 * dt < frame_s) {
+                    return Err(SimError::Invalid(format!(
+                        "phase_interval_s {dt}; expected more than 0 and under a third of the frame time ({:.4} s)",
+                        frame_s
+                    )));
+                }
+                let cw = matches!(
+                    config.profile.principle,
+                    vts_camera::MeasurementPrinciple::ContinuousWave { .. }
+                );
+                cw && matches!(config.sensor, SensorModel::Physical(_))
+            }
+        };
+        let phase_hits = if staggered {
+            vec![hits.clone(); 3]
+        } else {
+            Vec::new()
+        };
         Ok(Self {
             config,
             scene,
             caster,
             instances: Vec::new(),
             hits,
+            phase_hits,
             albedo,
             outputs: SensorOutputs::default(),
             pool,
@@ -139,6 +168,10 @@ impl Simulator {
     /// Poses the scene for frame `i` and prepares the caster (the per-frame set-up cost).
     pub fn prepare(&mut self, i: u64) {
         let t = self.frame_time(i) as f32;
+        self.prepare_at(t);
+    }
+
+    fn prepare_at(&mut self, t: f32) {
         self.scene.pose(t, &mut self.instances);
         self.caster.prepare(&self.instances);
     }
@@ -151,10 +184,26 @@ impl Simulator {
         frame: &mut DepthFrame,
         truth: &mut Truth,
     ) -> Result<(), SimError> {
+        // Later phase images first, so the scene ends posed at the frame's own time.
+        if let Some(dt) = self
+            .config
+            .phase_interval_s
+            .filter(|_| !self.phase_hits.is_empty())
+        {
+            for k in 0..3 {
+                self.prepare_at(self.frame_time(i) as f32 + (k + 1) as f32 * dt);
+                let (caster, hits) = (&self.caster, &mut self.phase_hits[k]);
+                self.pool.install(|| caster.cast_all(hits));
+            }
+        }
         self.prepare(i);
         let caster = &self.caster;
         let hits = &mut self.hits;
         self.pool.install(|| caster.cast_all(hits));
+        let phase_hits = match self.phase_hits.as_slice() {
+            [a, b, c] => Some([a.as_slice(), b.as_slice(), c.as_slice()]),
+            _ => None,
+        };
         let inputs = SensorInputs {
             profile: &self.config.profile,
             grid: self.caster.grid(),
@@ -162,6 +211,7 @@ impl Simulator {
             albedo: &self.albedo,
             seed: self.config.seed,
             frame: i,
+            phase_hits,
         };
         let (sensor, outputs) = (&self.config.sensor, &mut self.outputs);
         self.pool
@@ -320,5 +370,6 @@ pub fn reference_config() -> SimConfig {
         duration_s: 2.0,
         seed: 1,
         threads: 1,
+        phase_interval_s: None,
     }
 }

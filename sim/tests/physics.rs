@@ -32,6 +32,7 @@ fn config(
         duration_s,
         seed: 11,
         threads: 0,
+        phase_interval_s: None,
     }
 }
 
@@ -277,4 +278,43 @@ fn physical_frames_are_byte_identical_on_one_and_two_threads() {
     }
     // And the noise changes from frame to frame.
     assert!(a[1].0 != a[2].0);
+}
+
+#[test]
+fn staggered_phase_images_smear_a_fast_ball_and_simultaneous_ones_do_not() {
+    // A ball thrown across the view at 6 m/s, 1.1 m in front of the wall.
+    let between = |interval: Option<f32>| {
+        let mut cfg = config(SensorProfile::cw20(), wall(2.3, 0.8), vec![], 8, 1);
+        cfg.scene.props = vec![vts_sim::props::PropSpec {
+            shape: vts_sim::props::PropShape::Ball { radius_m: 0.1 },
+            position_m: [-0.7, 0.0, 1.2],
+            velocity_mps: [6.0, 0.0, 0.0],
+            spin_radps: [0.0; 3],
+            start_s: 0.0,
+            restitution: 0.5,
+        }];
+        cfg.phase_interval_s = interval;
+        let f = frames(cfg);
+        f[1..8]
+            .iter()
+            .map(|(frame, _)| {
+                let (w, h) = (frame.width(), frame.height());
+                (0..h)
+                    .flat_map(|y| (0..w).map(move |x| (x, y)))
+                    // Between the ball (1.1–1.3 m) and the wall (2.3 m and beyond): empty.
+                    .filter(|&(x, y)| frame.metres(x, y).is_some_and(|d| d > 1.4 && d < 2.2))
+                    .count()
+            })
+            .sum::<usize>()
+    };
+    let simultaneous = between(None);
+    let staggered = between(Some(0.004));
+    assert_eq!(
+        simultaneous, 0,
+        "one ray per pixel, all phases at once: no depth between ball and wall"
+    );
+    assert!(
+        staggered > 20,
+        "smeared pixels with staggered phase images: {staggered}"
+    );
 }

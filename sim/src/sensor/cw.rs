@@ -13,6 +13,9 @@
 //! The depth noise that follows is Lange's `σ_d = c / (4√2·π·f) · √B / a`, which is the σ
 //! reported per pixel. With several frequencies (Kinect v2) the lowest gives a coarse
 //! distance and each higher one refines it: `n = round((d − d_f) / R_f)`, `d = d_f + n·R_f`.
+//!
+//! With staggered phase images (`SimConfig::phase_interval_s`) sample k is taken from the
+//! scene at `t + k·Δ`, each with its own ray cast, so fast motion smears the depth.
 
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
@@ -29,6 +32,50 @@ pub fn lange_constant(modulation_hz: f64) -> f32 {
 /// Most frequencies a profile may use.
 pub const MAX_FREQUENCIES: usize = 4;
 
+/// The light one set of rays brings: per frequency the phasor (Ar, Ai), and the background.
+#[derive(Debug, Clone, Copy, Default)]
+struct Light {
+    ar: [f32; MAX_FREQUENCIES],
+    ai: [f32; MAX_FREQUENCIES],
+    b: f32,
+    any: bool,
+}
+
+fn light(
+    hits: &[Option<crate::raycast::Hit>],
+    rays: &PixelRays,
+    rad: &Radiometry,
+    freqs: &[f64],
+) -> Light {
+    let spp = hits.len();
+    let mut l = Light::default();
+    for (k, h) in hits.iter().enumerate() {
+        match h {
+            Some(h) => {
+                l.any = true;
+                let dir = rays.grid.dir(rays.first_ray + k);
+                let albedo = rays.albedo.get(h.object as usize).copied().unwrap_or(0.5);
+                let a = rad.amplitude(
+                    h.distance,
+                    albedo,
+                    -h.normal.dot(dir),
+                    rays.falloff[rays.first_ray + k],
+                ) / spp as f32;
+                l.b += a / rad.contrast + (rad.ambient_e * albedo + rad.dark_e) / spp as f32;
+                for (f, &freq) in freqs.iter().enumerate().take(MAX_FREQUENCIES) {
+                    let phase = (4.0 * std::f64::consts::PI * freq * h.distance as f64 / C)
+                        % std::f64::consts::TAU;
+                    let (s, c) = (phase as f32).sin_cos();
+                    l.ar[f] += a * c;
+                    l.ai[f] += a * s;
+                }
+            }
+            None => l.b += rad.dark_e / spp as f32,
+        }
+    }
+    l
+}
+
 pub(super) fn measure_pixel<R: Rng>(
     profile: &SensorProfile,
     rad: &Radiometry,
@@ -39,34 +86,19 @@ pub(super) fn measure_pixel<R: Rng>(
     let spp = rays.hits.len();
     let nf = freqs.len().min(MAX_FREQUENCIES);
     let centre = rays.first_ray + spp / 2;
-    let mut ar = [0.0f32; MAX_FREQUENCIES];
-    let mut ai = [0.0f32; MAX_FREQUENCIES];
-    let mut b = 0.0f32;
-    let mut any = false;
-    for (k, h) in rays.hits.iter().enumerate() {
-        match h {
-            Some(h) => {
-                any = true;
-                let dir = rays.grid.dir(rays.first_ray + k);
-                let albedo = rays.albedo.get(h.object as usize).copied().unwrap_or(0.5);
-                let a = rad.amplitude(
-                    h.distance,
-                    albedo,
-                    -h.normal.dot(dir),
-                    rays.falloff[rays.first_ray + k],
-                ) / spp as f32;
-                b += a / rad.contrast + (rad.ambient_e * albedo + rad.dark_e) / spp as f32;
-                for f in 0..nf {
-                    let phase = (4.0 * std::f64::consts::PI * freqs[f] * h.distance as f64 / C)
-                        % std::f64::consts::TAU;
-                    let (s, c) = (phase as f32).sin_cos();
-                    ar[f] += a * c;
-                    ai[f] += a * s;
-                }
-            }
-            None => b += rad.dark_e / spp as f32,
-        }
-    }
+    // Correlation sample k sees the scene of its own phase image when they are staggered.
+    let now = light(rays.hits, rays, rad, freqs);
+    let passes: [Light; 4] = match rays.phase_hits {
+        Some(ph) => [
+            now,
+            light(ph[0], rays, rad, freqs),
+            light(ph[1], rays, rad, freqs),
+            light(ph[2], rays, rad, freqs),
+        ],
+        None => [now; 4],
+    };
+    let (ar, ai, b) = (now.ar, now.ai, now.b);
+    let any = passes.iter().any(|p| p.any);
     let mut out = PixelResult::default();
     if rays.mixed() {
         out.flags |= flags::MIXED;
@@ -85,7 +117,13 @@ pub(super) fn measure_pixel<R: Rng>(
     let mut measured = [(0.0f64, 0.0f64); MAX_FREQUENCIES];
     let mut amplitude = 0.0f32;
     for f in 0..nf {
-        let d = [b + ar[f], b - ai[f], b - ar[f], b + ai[f]];
+        let p = &passes;
+        let d = [
+            p[0].b + p[0].ar[f],
+            p[1].b - p[1].ai[f],
+            p[2].b - p[2].ar[f],
+            p[3].b + p[3].ai[f],
+        ];
         if d.iter().any(|&v| v > rad.full_well_e) {
             out.flags |= flags::SATURATED;
             return out;

@@ -62,6 +62,9 @@ pub struct SensorInputs<'a> {
     pub grid: &'a RayGrid,
     /// One entry per ray of `grid`.
     pub hits: &'a [Option<Hit>],
+    /// With staggered phase images: the hits of the scene at `t + Δ`, `t + 2Δ`, `t + 3Δ`
+    /// (continuous wave only; `hits` is the one at `t`).
+    pub phase_hits: Option<[&'a [Option<Hit>]; 3]>,
     /// Reflectance by object id.
     pub albedo: &'a [f32],
     /// The scenario's seed.
@@ -105,6 +108,8 @@ pub(crate) struct PixelRays<'a> {
     pub albedo: &'a [f32],
     /// cos^n off-axis falloff per ray (empty for the ideal model).
     pub falloff: &'a [f32],
+    /// This pixel's rays in the later phase images, when they are staggered.
+    pub phase_hits: Option<[&'a [Option<Hit>]; 3]>,
 }
 
 impl PixelRays<'_> {
@@ -138,6 +143,9 @@ impl SensorModel {
         let g = inputs.grid;
         if (frame.width(), frame.height()) != (g.width(), g.height())
             || inputs.hits.len() != g.len()
+            || inputs
+                .phase_hits
+                .is_some_and(|p| p.iter().any(|h| h.len() != g.len()))
         {
             return Err(SimError::Invalid(format!(
                 "frame {}x{} with {} hits for a {}x{} ray grid",
@@ -186,6 +194,9 @@ impl SensorModel {
                     grid: g,
                     albedo: inputs.albedo,
                     falloff,
+                    phase_hits: inputs
+                        .phase_hits
+                        .map(|p| p.map(|h| &h[pix * spp..(pix + 1) * spp])),
                 };
                 let r = match model {
                     SensorModel::Ideal => ideal::measure_pixel(inputs.profile, &rays),
