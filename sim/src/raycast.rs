@@ -7,9 +7,15 @@
 //! projection of those bounds (a box seen from the camera covers the range of `x/z` and
 //! `y/z` of its corners, a linear-fractional function whose extremes lie at vertices), in
 //! order of distance from the camera. A ray then visits only its tile's instances, nearest
-//! first, stops once the next instance is farther than its best hit, and traverses each
-//! instance's BVH with the ray moved into the instance's frame (rigid, so distances are
+//! first, stops once the next instance is farther than its best hit, and tests each
+//! instance with the ray moved into the instance's frame (rigid, so distances are
 //! unchanged). Rays start at the optical centre; `distance` is the radial distance.
+//!
+//! Two shortcuts, both exact: the static instances' (the room's) closest hit per ray is
+//! found once in [`Caster::set_static`] and is the distance each frame's ray has to beat;
+//! and on closed convex meshes (every body segment) a ray walks across triangle edges from
+//! where its neighbouring ray ended (see `BlasMesh::walk`), falling back to the obvhs
+//! traversal only when the walk cannot decide.
 //!
 //! [`Caster::cast_ray`] casts one arbitrary ray through every instance (for ground-truth
 //! queries), and serves as the simple reference the tiled path is tested against.
