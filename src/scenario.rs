@@ -45,6 +45,10 @@ pub struct SensorSection {
     /// smears); absent: all four at once.
     #[serde(default)]
     pub phase_interval_ms: Option<f32>,
+    /// Continuous-wave sensors: one-bounce multipath from the back wall (8 × 6 patches;
+    /// slow).
+    #[serde(default)]
+    pub multipath: bool,
 }
 
 /// Which sensor model a scenario uses.
@@ -306,6 +310,7 @@ impl Scenario {
             seed: self.seed,
             threads,
             phase_interval_s: self.sensor.phase_interval_ms.map(|ms| ms / 1000.0),
+            multipath_patches: self.sensor.multipath.then_some((8, 6)),
         })
     }
 }

@@ -38,6 +38,9 @@ pub struct SimConfig {
     /// from its own ray cast, so fast motion smears as on a real sensor. `None`: all four
     /// at the frame's time.
     pub phase_interval_s: Option<f32>,
+    /// Continuous-wave sensors only: add one-bounce multipath from the back wall, split into
+    /// this many patches across and down (slow: two visibility rays per patch and pixel).
+    pub multipath_patches: Option<(u32, u32)>,
 }
 
 /// The simulator.
@@ -50,6 +53,8 @@ pub struct Simulator {
     hits: Vec<Option<Hit>>,
     /// The later phase images' hits, when staggered.
     phase_hits: Vec<Vec<Option<Hit>>>,
+    /// The bouncing wall, when multipath is on.
+    multipath: Option<crate::sensor::multipath::MultipathWall>,
     albedo: Vec<f32>,
     outputs: SensorOutputs,
     pool: rayon::ThreadPool,
@@ -116,6 +121,19 @@ impl Simulator {
         } else {
             Vec::new()
         };
+        let multipath = match config.multipath_patches {
+            Some((nx, ny)) if !(1..=64).contains(&nx) || !(1..=64).contains(&ny) => {
+                return Err(SimError::Invalid(format!(
+                    "multipath patches {nx}x{ny}; expected 1 to 64 each"
+                )));
+            }
+            Some((nx, ny)) => Some(crate::sensor::multipath::MultipathWall::back_wall(
+                &config.scene.room,
+                nx,
+                ny,
+            )),
+            None => None,
+        };
         Ok(Self {
             config,
             scene,
@@ -123,6 +141,7 @@ impl Simulator {
             instances: Vec::new(),
             hits,
             phase_hits,
+            multipath,
             albedo,
             outputs: SensorOutputs::default(),
             pool,
@@ -212,6 +231,7 @@ impl Simulator {
             seed: self.config.seed,
             frame: i,
             phase_hits,
+            multipath: self.multipath.as_ref().map(|w| (w, &self.caster)),
         };
         let (sensor, outputs) = (&self.config.sensor, &mut self.outputs);
         self.pool
@@ -371,5 +391,6 @@ pub fn reference_config() -> SimConfig {
         seed: 1,
         threads: 1,
         phase_interval_s: None,
+        multipath_patches: None,
     }
 }

@@ -33,6 +33,7 @@ fn config(
         seed: 11,
         threads: 0,
         phase_interval_s: None,
+        multipath_patches: None,
     }
 }
 
@@ -316,5 +317,64 @@ fn staggered_phase_images_smear_a_fast_ball_and_simultaneous_ones_do_not() {
     assert!(
         staggered > 20,
         "smeared pixels with staggered phase images: {staggered}"
+    );
+}
+
+#[test]
+fn multipath_from_the_back_wall_biases_a_side_wall_near_the_corner_long() {
+    // A narrow room: the side walls at ±0.7 m meet the back wall at 2.5 m in view.
+    let room = RoomSpec {
+        wall_distance_m: 2.5,
+        width_m: 1.4,
+        side_walls: true,
+        wall_albedo: Some(0.8),
+        ..RoomSpec::default()
+    };
+    let depth = |model: Option<SensorModel>, patches: Option<(u32, u32)>| {
+        let mut cfg = config(SensorProfile::cw20(), room.clone(), vec![], 2, 1);
+        if let Some(m) = model {
+            cfg.sensor = m;
+        }
+        cfg.multipath_patches = patches;
+        frames(cfg).pop().expect("a frame")
+    };
+    let (truth_frame, _) = depth(Some(SensorModel::Ideal), None);
+    let (direct, _) = depth(None, None);
+    let (bounced, _) = depth(None, Some((8, 6)));
+    // Pixels on the right side wall (near the image's right edge, mid height).
+    let (w, h) = (truth_frame.width(), truth_frame.height());
+    let mut err_direct = Vec::new();
+    let mut err_bounced = Vec::new();
+    for y in h / 2 - 10..h / 2 + 10 {
+        for x in w - 12..w - 2 {
+            let (Some(t), Some(a), Some(b)) = (
+                truth_frame.metres(x, y),
+                direct.metres(x, y),
+                bounced.metres(x, y),
+            ) else {
+                continue;
+            };
+            if t < 2.4 {
+                err_direct.push(a - t);
+                err_bounced.push(b - t);
+            }
+        }
+    }
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+    assert!(
+        err_direct.len() > 50,
+        "{} side-wall pixels",
+        err_direct.len()
+    );
+    let (d, b) = (mean(&err_direct), mean(&err_bounced));
+    eprintln!(
+        "side wall near the corner: mean error direct {:.1} mm, with multipath {:.1} mm",
+        d * 1e3,
+        b * 1e3
+    );
+    assert!(d.abs() < 0.003, "direct light alone is unbiased: {d}");
+    assert!(
+        b > 0.005,
+        "multipath lengthens the side wall's distance: {b}"
     );
 }

@@ -69,6 +69,22 @@ fn light(
                     l.ar[f] += a * c;
                     l.ai[f] += a * s;
                 }
+                if let Some((wall, caster)) = rays.multipath {
+                    let p = dir * h.distance;
+                    let falloff = rays.falloff[rays.first_ray + k];
+                    wall.bounce(caster, p, h.normal, |e, extra| {
+                        let a = rad.signal_at_1m_e * albedo * e * falloff / spp as f32;
+                        l.b += a / rad.contrast;
+                        let path = (extra + h.distance) as f64;
+                        for (f, &freq) in freqs.iter().enumerate().take(MAX_FREQUENCIES) {
+                            let phase = (2.0 * std::f64::consts::PI * freq * path / C)
+                                % std::f64::consts::TAU;
+                            let (s, c) = (phase as f32).sin_cos();
+                            l.ar[f] += a * c;
+                            l.ai[f] += a * s;
+                        }
+                    });
+                }
             }
             None => l.b += rad.dark_e / spp as f32,
         }

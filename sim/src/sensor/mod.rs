@@ -18,6 +18,7 @@
 pub mod cw;
 pub mod gated;
 mod ideal;
+pub mod multipath;
 pub mod radiometry;
 
 use rand::SeedableRng;
@@ -65,6 +66,8 @@ pub struct SensorInputs<'a> {
     /// With staggered phase images: the hits of the scene at `t + Δ`, `t + 2Δ`, `t + 3Δ`
     /// (continuous wave only; `hits` is the one at `t`).
     pub phase_hits: Option<[&'a [Option<Hit>]; 3]>,
+    /// One-bounce multipath: the bouncing wall and the caster for its visibility rays.
+    pub multipath: Option<(&'a multipath::MultipathWall, &'a crate::raycast::Caster)>,
     /// Reflectance by object id.
     pub albedo: &'a [f32],
     /// The scenario's seed.
@@ -110,6 +113,8 @@ pub(crate) struct PixelRays<'a> {
     pub falloff: &'a [f32],
     /// This pixel's rays in the later phase images, when they are staggered.
     pub phase_hits: Option<[&'a [Option<Hit>]; 3]>,
+    /// One-bounce multipath, when on.
+    pub multipath: Option<(&'a multipath::MultipathWall, &'a crate::raycast::Caster)>,
 }
 
 impl PixelRays<'_> {
@@ -197,6 +202,7 @@ impl SensorModel {
                     phase_hits: inputs
                         .phase_hits
                         .map(|p| p.map(|h| &h[pix * spp..(pix + 1) * spp])),
+                    multipath: inputs.multipath,
                 };
                 let r = match model {
                     SensorModel::Ideal => ideal::measure_pixel(inputs.profile, &rays),
