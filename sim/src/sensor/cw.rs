@@ -53,14 +53,7 @@ fn light(
         match h {
             Some(h) => {
                 l.any = true;
-                let dir = rays.grid.dir(rays.first_ray + k);
-                let albedo = rays.albedo.get(h.object as usize).copied().unwrap_or(0.5);
-                let a = rad.amplitude(
-                    h.distance,
-                    albedo,
-                    -h.normal.dot(dir),
-                    rays.falloff[rays.first_ray + k],
-                ) / spp as f32;
+                let (dir, albedo, a) = rays.ray_return(k, h, spp, rad);
                 l.b += a / rad.contrast + (rad.ambient_e * albedo + rad.dark_e) / spp as f32;
                 for (f, &freq) in freqs.iter().enumerate().take(MAX_FREQUENCIES) {
                     let phase = (4.0 * std::f64::consts::PI * freq * h.distance as f64 / C)

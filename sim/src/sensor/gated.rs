@@ -40,14 +40,7 @@ pub(super) fn measure_pixel<R: Rng>(
         match h {
             Some(h) => {
                 any = true;
-                let dir = rays.grid.dir(rays.first_ray + k);
-                let albedo = rays.albedo.get(h.object as usize).copied().unwrap_or(0.5);
-                let a = rad.amplitude(
-                    h.distance,
-                    albedo,
-                    -h.normal.dot(dir),
-                    rays.falloff[rays.first_ray + k],
-                ) / spp as f32;
+                let (_, albedo, a) = rays.ray_return(k, h, spp, rad);
                 e += (rad.ambient_e * albedo + rad.dark_e) / spp as f32;
                 let f = (h.distance - near) / span;
                 if f < 0.0 {

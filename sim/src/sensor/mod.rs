@@ -118,6 +118,27 @@ pub(crate) struct PixelRays<'a> {
 }
 
 impl PixelRays<'_> {
+    /// Ray `k` of this pixel, which hit `h`: its direction, the surface's albedo, and the
+    /// amplitude it returns (its `1 / spp` share of the pixel), electrons.
+    #[inline]
+    pub fn ray_return(
+        &self,
+        k: usize,
+        h: &Hit,
+        spp: usize,
+        rad: &Radiometry,
+    ) -> (glam::Vec3, f32, f32) {
+        let dir = self.grid.dir(self.first_ray + k);
+        let albedo = self.albedo.get(h.object as usize).copied().unwrap_or(0.5);
+        let a = rad.amplitude(
+            h.distance,
+            albedo,
+            -h.normal.dot(dir),
+            self.falloff[self.first_ray + k],
+        ) / spp as f32;
+        (dir, albedo, a)
+    }
+
     /// Whether the rays saw surfaces more than 2 cm apart, or some saw nothing.
     pub fn mixed(&self) -> bool {
         let mut lo = f32::INFINITY;
