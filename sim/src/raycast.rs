@@ -593,11 +593,6 @@ impl Caster {
         &self.grid
     }
 
-    /// Total triangles over the meshes (each counted once, however many instances).
-    pub fn mesh_triangles(&self) -> usize {
-        self.meshes.iter().map(|m| m.triangle_count()).sum()
-    }
-
     fn prepare_list(&self, instances: &[Instance], out: &mut Vec<Prepared>) {
         out.clear();
         out.extend(instances.iter().filter_map(|inst| {
