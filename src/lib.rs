@@ -1,12 +1,13 @@
 //! # vts: the harness
 //!
 //! Joins the virtual camera ([`vts_sim`]) and the tracker ([`vts_tracker`]) through the
-//! frame contract ([`vts_camera`]): [scenarios](scenario) in TOML, and [generation](generate)
-//! of recordings with their ground truth. The `vts` binary is the command line over these.
+//! frame contract ([`vts_camera`]): [scenarios](scenario) in TOML, [generation](generate)
+//! of recordings with their ground truth, and [tracking](track) of recordings. The `vts` binary is the command line over these.
 #![deny(missing_docs)]
 
 pub mod generate;
 pub mod scenario;
+pub mod track;
 
 use std::path::PathBuf;
 
@@ -39,4 +40,7 @@ pub enum HarnessError {
     /// The camera contract rejected a frame or a recording.
     #[error(transparent)]
     Camera(#[from] vts_camera::CameraError),
+    /// The tracker rejected its settings or a frame.
+    #[error(transparent)]
+    Tracker(#[from] vts_tracker::TrackerError),
 }

@@ -1,0 +1,192 @@
+//! `vts track`: run the tracker over a recording and write one JSON line per frame.
+//!
+//! Settings come from, in increasing precedence: the tracker's defaults; the touch planes of
+//! the recording's `scenario.toml` (when `vts generate` made it); a settings file (TOML, any
+//! subset of [`TrackerConfig`]'s keys). Errors in the settings file name its line and
+//! column. The output file is written under a temporary name and renamed when complete.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use vts_camera::recording::Recording;
+use vts_tracker::{Plane, Tracker, TrackerConfig};
+
+use crate::scenario::{line_col, Scenario};
+use crate::HarnessError;
+
+/// Merges `over` into `base`, table by table (`over`'s values win).
+fn merge(base: &mut toml::Value, over: toml::Value) {
+    match (base, over) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    // A filter's parameters belong to its kind: a new kind replaces them.
+                    Some(slot) if k != "filter" => merge(slot, v),
+                    _ => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o,
+    }
+}
+
+/// `base` with the settings in `text` (TOML; `origin` names it in errors) laid over it.
+pub fn apply_settings(
+    base: &TrackerConfig,
+    text: &str,
+    origin: &str,
+) -> Result<TrackerConfig, HarnessError> {
+    let located = |e: toml::de::Error| {
+        let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+        HarnessError::Scenario {
+            path: origin.into(),
+            line,
+            column,
+            message: e.message().trim().to_string(),
+        }
+    };
+    // Alone first: unknown keys and wrong types are reported where they stand.
+    let _: TrackerConfig = toml::from_str(text).map_err(located)?;
+    let over: toml::Value = toml::from_str(text).map_err(located)?;
+    let mut value = toml::Value::try_from(base).map_err(|e| HarnessError::Scenario {
+        path: origin.into(),
+        line: 1,
+        column: 1,
+        message: format!("tracker settings do not serialise: {e}"),
+    })?;
+    merge(&mut value, over);
+    let cfg: TrackerConfig =
+        value
+            .try_into()
+            .map_err(|e: toml::de::Error| HarnessError::Scenario {
+                path: origin.into(),
+                line: 1,
+                column: 1,
+                message: e.message().trim().to_string(),
+            })?;
+    cfg.validate().map_err(|e| {
+        let key = match &e {
+            vts_tracker::TrackerError::Config { key, .. } => key.rsplit('.').next().unwrap_or(key),
+            _ => "",
+        };
+        let (line, column) = text
+            .find(&format!("{key} "))
+            .or_else(|| text.find(&format!("{key}=")))
+            .map_or((1, 1), |o| line_col(text, o));
+        HarnessError::Scenario {
+            path: origin.into(),
+            line,
+            column,
+            message: e.to_string(),
+        }
+    })?;
+    Ok(cfg)
+}
+
+/// The tracker settings for a scenario's touch planes (metres in the scenario, mm here).
+pub fn config_for_scenario(base: &TrackerConfig, scenario: &Scenario) -> TrackerConfig {
+    let mut cfg = *base;
+    let planes = scenario.planes();
+    if let [hover, touch] = planes.as_slice() {
+        cfg.touch.hover = Plane {
+            normal: hover.normal,
+            offset_mm: hover.offset_m * 1000.0,
+        };
+        cfg.touch.touch = Plane {
+            normal: touch.normal,
+            offset_mm: touch.offset_m * 1000.0,
+        };
+    }
+    cfg
+}
+
+/// The settings `vts track` uses for `recording`: defaults, the recording's scenario
+/// planes, then the settings file.
+pub fn config_for_recording(
+    recording: &Path,
+    settings: Option<&Path>,
+) -> Result<TrackerConfig, HarnessError> {
+    let mut cfg = TrackerConfig::default();
+    let scenario_path = recording.join("scenario.toml");
+    if scenario_path.is_file() {
+        cfg = config_for_scenario(&cfg, &Scenario::load(&scenario_path)?);
+    }
+    if let Some(path) = settings {
+        let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
+            path: path.into(),
+            source,
+        })?;
+        cfg = apply_settings(&cfg, &text, &path.display().to_string())?;
+    }
+    Ok(cfg)
+}
+
+/// What a tracking run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackSummary {
+    /// The output file.
+    pub out: PathBuf,
+    /// Frames processed.
+    pub frames: usize,
+    /// Events emitted, all kinds.
+    pub events: usize,
+    /// Touch downs.
+    pub touch_downs: usize,
+}
+
+/// Tracks every frame of the recording at `dir` with `cfg`, writing JSON lines to `out`.
+pub fn track_recording(
+    dir: &Path,
+    cfg: TrackerConfig,
+    out: &Path,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<TrackSummary, HarnessError> {
+    let rec = Recording::open(dir)?;
+    let m = rec.meta().clone();
+    let mut tracker = Tracker::new(cfg, m.intrinsics, m.width, m.height)?;
+    let tmp = out.with_file_name(format!(
+        ".{}.partial",
+        out.file_name()
+            .map_or("tracks".into(), |n| n.to_string_lossy())
+    ));
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| HarnessError::Io { path, source }
+    };
+    let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+    let mut w = std::io::BufWriter::new(file);
+    let (mut events, mut downs) = (0, 0);
+    let result = (|| {
+        for i in 0..rec.len() {
+            let frame = rec.frame(i)?;
+            let o = tracker.process(&frame)?;
+            events += o.events.len();
+            downs += o
+                .events
+                .iter()
+                .filter(|e| e.kind == vts_tracker::EventKind::TouchDown)
+                .count();
+            serde_json::to_writer(&mut w, o).map_err(|e| HarnessError::Io {
+                path: tmp.clone(),
+                source: std::io::Error::other(e),
+            })?;
+            writeln!(w).map_err(io(&tmp))?;
+            progress(i as u64 + 1, rec.len() as u64);
+        }
+        w.flush().map_err(io(&tmp))
+    })();
+    drop(w);
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, out).map_err(io(out))?;
+    Ok(TrackSummary {
+        out: out.to_path_buf(),
+        frames: rec.len(),
+        events,
+        touch_downs: downs,
+    })
+}

@@ -1,0 +1,246 @@
+//! The tracker's settings: metric throughout (mm, mm², seconds), so one configuration serves
+//! every sensor.
+//!
+//! Every table has defaults (`TrackerConfig::default()` is the recommended setting) and
+//! rejects unknown keys, so a settings file may hold any subset of keys.
+//! [`TrackerConfig::validate`] names the key of an impossible value and what it expects.
+
+use serde::{Deserialize, Serialize};
+
+use crate::filter::{FilterConfig, KalmanConfig};
+use crate::keying::Roi;
+use crate::median::MedianSize;
+use crate::segment::{DepthStepConfig, SegmentMethod, XDepthConfig};
+use crate::touch::TouchConfig;
+use crate::TrackerError;
+
+/// How far behind the hover plane the key reaches by default, mm: the user's body, not the
+/// room behind them.
+pub const REACH_MM: f32 = 800.0;
+
+/// Depth keying settings.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct KeyConfig {
+    /// Nearest kept depth, mm; `None`: everything nearer than the far limit.
+    pub near_mm: Option<f32>,
+    /// Farthest kept depth, mm; `None`: [`REACH_MM`] behind the hover plane.
+    pub far_mm: Option<f32>,
+    /// Region of interest in the image; `None`: the whole image.
+    pub roi: Option<Roi>,
+}
+
+/// Association settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AssocConfig {
+    /// Largest distance between a track's prediction and a measurement, mm (at the
+    /// measurement's depth).
+    pub gate_mm: f32,
+    /// Frames a track survives without a measurement.
+    pub max_missed: u32,
+}
+
+impl Default for AssocConfig {
+    fn default() -> Self {
+        Self {
+            gate_mm: 150.0,
+            max_missed: 5,
+        }
+    }
+}
+
+/// Everything the tracker can be told.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackerConfig {
+    /// Most hands tracked at once (1 to 8).
+    pub max_hands: usize,
+    /// Median filter window.
+    pub median: MedianSize,
+    /// Depth keying.
+    pub key: KeyConfig,
+    /// Segmentation method.
+    pub segmentation: SegmentMethod,
+    /// The x-depth method's settings.
+    pub x_depth: XDepthConfig,
+    /// The depth-step method's settings.
+    pub depth_step: DepthStepConfig,
+    /// Smallest component the labeller passes on, pixels.
+    pub min_area_px: u32,
+    /// The fingertip is the mean of the hand's pixels within this of its nearest point to
+    /// the touch plane, mm.
+    pub tip_band_mm: f32,
+    /// Association.
+    pub association: AssocConfig,
+    /// The position filter.
+    pub filter: FilterConfig,
+    /// Touch planes and the touch screen.
+    pub touch: TouchConfig,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self {
+            max_hands: 2,
+            median: MedianSize::M3,
+            key: KeyConfig::default(),
+            segmentation: SegmentMethod::DepthStep,
+            x_depth: XDepthConfig::default(),
+            depth_step: DepthStepConfig::default(),
+            min_area_px: 20,
+            tip_band_mm: 15.0,
+            association: AssocConfig::default(),
+            filter: FilterConfig::default(),
+            touch: TouchConfig::default(),
+        }
+    }
+}
+
+fn positive(key: &'static str, v: f32) -> Result<(), TrackerError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(TrackerError::Config {
+            key,
+            value: v.to_string(),
+            expected: "a positive finite number",
+        })
+    }
+}
+
+fn fraction(key: &'static str, v: f32) -> Result<(), TrackerError> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(TrackerError::Config {
+            key,
+            value: v.to_string(),
+            expected: "a fraction from 0 to 1",
+        })
+    }
+}
+
+impl TrackerConfig {
+    /// The paper's configuration (Ahn et al. 2009): x-depth segmentation and the
+    /// constant-velocity Kalman filter, otherwise the defaults.
+    pub fn paper() -> Self {
+        Self {
+            segmentation: SegmentMethod::XDepth,
+            filter: FilterConfig::Kalman(KalmanConfig::default()),
+            ..Self::default()
+        }
+    }
+
+    /// The key's depth window, mm, with the defaults resolved.
+    pub fn key_window_mm(&self) -> (f32, f32) {
+        let far = self
+            .key
+            .far_mm
+            .unwrap_or(self.touch.hover.offset_mm + REACH_MM);
+        (self.key.near_mm.unwrap_or(1.0), far)
+    }
+
+    /// Checks every value; the error names the key.
+    pub fn validate(&self) -> Result<(), TrackerError> {
+        if !(1..=8).contains(&self.max_hands) {
+            return Err(TrackerError::Config {
+                key: "max_hands",
+                value: self.max_hands.to_string(),
+                expected: "1 to 8",
+            });
+        }
+        let (near, far) = self.key_window_mm();
+        if !(near.is_finite() && far.is_finite() && near >= 0.0 && near < far && far <= 32_767.0) {
+            return Err(TrackerError::Config {
+                key: "key.far_mm",
+                value: format!("near {near} mm, far {far} mm"),
+                expected: "0 <= near_mm < far_mm <= 32767",
+            });
+        }
+        positive("x_depth.hand_margin_mm", self.x_depth.hand_margin_mm)?;
+        let d = &self.depth_step;
+        positive("depth_step.seed_margin_mm", d.seed_margin_mm)?;
+        positive("depth_step.step_mm", d.step_mm)?;
+        positive("depth_step.band_mm", d.band_mm)?;
+        positive("depth_step.extent_mm", d.extent_mm)?;
+        positive("depth_step.min_area_mm2", d.min_area_mm2)?;
+        positive("depth_step.max_area_mm2", d.max_area_mm2)?;
+        if d.max_area_mm2 <= d.min_area_mm2 {
+            return Err(TrackerError::Config {
+                key: "depth_step.max_area_mm2",
+                value: d.max_area_mm2.to_string(),
+                expected: "more than depth_step.min_area_mm2",
+            });
+        }
+        fraction("depth_step.max_cut", d.max_cut)?;
+        fraction("depth_step.max_occluded", d.max_occluded)?;
+        positive("tip_band_mm", self.tip_band_mm)?;
+        positive("association.gate_mm", self.association.gate_mm)?;
+        let t = &self.touch;
+        t.hover.validate("touch.hover")?;
+        t.touch.validate("touch.touch")?;
+        let axis_hover = t.hover.offset_mm / t.hover.normal[2];
+        let axis_touch = t.touch.offset_mm / t.touch.normal[2];
+        if axis_touch >= axis_hover {
+            return Err(TrackerError::Config {
+                key: "touch.touch",
+                value: format!(
+                    "{axis_touch} mm along the optical axis (hover plane: {axis_hover} mm)"
+                ),
+                expected: "a touch plane nearer the camera than the hover plane",
+            });
+        }
+        if !(t.hysteresis_mm.is_finite() && t.hysteresis_mm >= 0.0) {
+            return Err(TrackerError::Config {
+                key: "touch.hysteresis_mm",
+                value: t.hysteresis_mm.to_string(),
+                expected: "0 or more",
+            });
+        }
+        if !(t.pre_push_mm.is_finite() && t.pre_push_mm >= 0.0) {
+            return Err(TrackerError::Config {
+                key: "touch.pre_push_mm",
+                value: t.pre_push_mm.to_string(),
+                expected: "0 or more",
+            });
+        }
+        positive("touch.click_max_s", t.click_max_s)?;
+        for (key, v) in [
+            ("touch.screen.width_mm", t.screen.width_mm),
+            ("touch.screen.height_mm", t.screen.height_mm),
+        ] {
+            if let Some(v) = v {
+                positive(key, v)?;
+            }
+        }
+        match self.filter {
+            FilterConfig::Kalman(k) => positive("filter.measurement_var", k.measurement_var)?,
+            FilterConfig::OneEuro(o) => {
+                positive("filter.min_cutoff_hz", o.min_cutoff_hz)?;
+                positive("filter.d_cutoff_hz", o.d_cutoff_hz)?;
+                if !(o.beta >= 0.0 && o.beta.is_finite()) {
+                    return Err(TrackerError::Config {
+                        key: "filter.beta",
+                        value: o.beta.to_string(),
+                        expected: "0 or more",
+                    });
+                }
+            }
+            FilterConfig::Imm(i) => {
+                positive("filter.calm_sigma", i.calm_sigma)?;
+                positive("filter.agile_sigma", i.agile_sigma)?;
+                positive("filter.measurement_var", i.measurement_var)?;
+                if !(i.switch_prob > 0.0 && i.switch_prob < 0.5) {
+                    return Err(TrackerError::Config {
+                        key: "filter.switch_prob",
+                        value: i.switch_prob.to_string(),
+                        expected: "more than 0 and under 0.5",
+                    });
+                }
+            }
+            FilterConfig::None => {}
+        }
+        Ok(())
+    }
+}

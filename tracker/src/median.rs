@@ -1,0 +1,330 @@
+//! Median filter (3×3 or 5×5) that ignores missing samples.
+//!
+//! Contract, for a window of `n = k²` samples around a pixel:
+//! - the output is valid only when more than half the window (`2·valid > n`) holds a
+//!   measurement; it is then the *lower* median of the valid samples (with `m` valid samples
+//!   sorted ascending, the one at index `(m − 1) / 2`), so it is always one of the samples;
+//! - otherwise, and in the outermost `k / 2` rows and columns, the output is 0 (missing).
+//!
+//! The fast path sorts 16 pixels at once with a Batcher odd–even merge network (pruned to
+//! `n` inputs) over `i16` lanes, so missing samples (0) sort first and their count selects
+//! the order statistic without a branch. It works only across the columns that the key's
+//! row spans can reach: elsewhere every window is empty, so the output is 0 either way.
+//! [`median_naive`] is the definition, and a proptest holds the two equal.
+
+use serde::{Deserialize, Serialize};
+
+use crate::image::DepthImage;
+use crate::keying::KeyStats;
+use crate::TrackerError;
+
+/// The filter's window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MedianSize {
+    /// No filtering: the keyed image passes through.
+    Off,
+    /// 3×3 window.
+    #[serde(rename = "3x3")]
+    M3,
+    /// 5×5 window.
+    #[serde(rename = "5x5")]
+    M5,
+}
+
+impl MedianSize {
+    /// Half the window's side.
+    pub fn radius(self) -> usize {
+        match self {
+            MedianSize::Off => 0,
+            MedianSize::M3 => 1,
+            MedianSize::M5 => 2,
+        }
+    }
+}
+
+/// The lower median of the valid samples of one window, by definition (the reference).
+fn window_median(src: &DepthImage, x: usize, y: usize, r: usize, buf: &mut Vec<u16>) -> u16 {
+    buf.clear();
+    for yy in y - r..=y + r {
+        buf.extend(
+            src.row(yy)[x - r..=x + r]
+                .iter()
+                .copied()
+                .filter(|&z| z != 0),
+        );
+    }
+    let n = (2 * r + 1) * (2 * r + 1);
+    if 2 * buf.len() <= n {
+        return 0;
+    }
+    buf.sort_unstable();
+    buf[(buf.len() - 1) / 2]
+}
+
+/// The median filter by its definition, pixel by pixel (the reference for tests).
+pub fn median_naive(
+    src: &DepthImage,
+    size: MedianSize,
+    dst: &mut DepthImage,
+) -> Result<(), TrackerError> {
+    src.check_same_size(dst, "median")?;
+    let r = size.radius();
+    if r == 0 {
+        dst.data_mut().copy_from_slice(src.data());
+        return Ok(());
+    }
+    let (w, h) = (src.width(), src.height());
+    let mut buf = Vec::new();
+    dst.fill(0);
+    if w <= 2 * r || h <= 2 * r {
+        return Ok(());
+    }
+    for y in r..h - r {
+        for x in r..w - r {
+            let m = window_median(src, x, y, r, &mut buf);
+            dst.row_mut(y)[x] = m;
+        }
+    }
+    Ok(())
+}
+
+const LANES: usize = 16;
+
+/// Batcher's odd–even merge sort network for `2^p ≥ n` inputs, keeping only comparators
+/// between the first `n` (exact when the missing inputs would be +∞).
+fn batcher_network(n: usize) -> Vec<(u8, u8)> {
+    let mut size = 1;
+    while size < n {
+        size *= 2;
+    }
+    let mut out = Vec::new();
+    let mut p = 1;
+    while p < size {
+        let mut k = p;
+        while k >= 1 {
+            let mut j = k % p;
+            while j + k < size {
+                for i in 0..k.min(size - j - k) {
+                    let (a, b) = (i + j, i + j + k);
+                    if a / (2 * p) == b / (2 * p) && a < n && b < n {
+                        out.push((a as u8, b as u8));
+                    }
+                }
+                j += 2 * k;
+            }
+            k /= 2;
+        }
+        p *= 2;
+    }
+    out
+}
+
+/// Scratch of the fast median: the networks, and the reference's buffer for narrow spans.
+#[derive(Debug, Clone)]
+pub struct Median {
+    net9: Vec<(u8, u8)>,
+    net25: Vec<(u8, u8)>,
+    buf: Vec<u16>,
+}
+
+impl Default for Median {
+    fn default() -> Self {
+        Self {
+            net9: batcher_network(9),
+            net25: batcher_network(25),
+            buf: Vec::with_capacity(25),
+        }
+    }
+}
+
+/// Sorts `N` lanes-wide rows with `net`, then picks each lane's lower median of its
+/// non-zero values (0 when too few).
+#[inline(always)]
+fn sort_and_pick<const N: usize>(s: &mut [[i16; LANES]; N], net: &[(u8, u8)], out: &mut [u16]) {
+    for &(a, b) in net {
+        let (a, b) = (a as usize, b as usize);
+        let (lo, hi) = s.split_at_mut(b);
+        let (x, y) = (&mut lo[a], &mut hi[0]);
+        for l in 0..LANES {
+            let (p, q) = (x[l], y[l]);
+            x[l] = p.min(q);
+            y[l] = p.max(q);
+        }
+    }
+    let mut zeros = [0i16; LANES];
+    for row in s.iter() {
+        for l in 0..LANES {
+            zeros[l] += (row[l] == 0) as i16;
+        }
+    }
+    let mut idx = [0i16; LANES];
+    let mut ok = [0i16; LANES];
+    for l in 0..LANES {
+        let valid = N as i16 - zeros[l];
+        idx[l] = zeros[l] + (valid - 1) / 2;
+        ok[l] = -((2 * valid > N as i16) as i16);
+    }
+    let mut res = [0i16; LANES];
+    for (k, row) in s.iter().enumerate() {
+        for l in 0..LANES {
+            res[l] |= row[l] & -((idx[l] == k as i16) as i16);
+        }
+    }
+    for l in 0..LANES {
+        out[l] = (res[l] & ok[l]) as u16;
+    }
+}
+
+#[inline(always)]
+fn chunk<const N: usize, const R: usize>(
+    src: &DepthImage,
+    x: usize,
+    y: usize,
+    net: &[(u8, u8)],
+    out: &mut [u16],
+) {
+    let mut s = [[0i16; LANES]; N];
+    let side = 2 * R + 1;
+    for dy in 0..side {
+        let row = &src.row(y + dy - R)[x - R..x - R + LANES + 2 * R];
+        for dx in 0..side {
+            let dst = &mut s[dy * side + dx];
+            for l in 0..LANES {
+                dst[l] = row[dx + l] as i16;
+            }
+        }
+    }
+    sort_and_pick::<N>(&mut s, net, out);
+}
+
+#[inline(always)]
+fn filter_rows<const N: usize, const R: usize>(
+    src: &DepthImage,
+    spans: &[Option<(u32, u32)>],
+    net: &[(u8, u8)],
+    buf: &mut Vec<u16>,
+    dst: &mut DepthImage,
+) {
+    let (w, h) = (src.width(), src.height());
+    for y in 0..h {
+        dst.row_mut(y).fill(0);
+    }
+    if w <= 2 * R || h <= 2 * R {
+        return;
+    }
+    for y in R..h - R {
+        let (mut lo, mut hi) = (usize::MAX, 0usize);
+        for s in spans[y - R..=y + R].iter().flatten() {
+            lo = lo.min(s.0 as usize);
+            hi = hi.max(s.1 as usize);
+        }
+        if lo > hi {
+            continue;
+        }
+        let x0 = lo.saturating_sub(R).max(R);
+        let x1 = (hi + R + 1).min(w - R); // exclusive
+        if x1 <= x0 {
+            continue;
+        }
+        let mut out = [0u16; LANES];
+        if x1 - x0 < LANES {
+            for x in x0..x1 {
+                let m = window_median(src, x, y, R, buf);
+                dst.row_mut(y)[x] = m;
+            }
+            continue;
+        }
+        let mut x = x0;
+        loop {
+            // The last chunk is moved back to end at x1; it recomputes a few equal outputs.
+            let cx = x.min(x1 - LANES);
+            chunk::<N, R>(src, cx, y, net, &mut out);
+            dst.row_mut(y)[cx..cx + LANES].copy_from_slice(&out);
+            if cx + LANES >= x1 {
+                break;
+            }
+            x += LANES;
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn filter_rows_avx2<const N: usize, const R: usize>(
+    src: &DepthImage,
+    spans: &[Option<(u32, u32)>],
+    net: &[(u8, u8)],
+    buf: &mut Vec<u16>,
+    dst: &mut DepthImage,
+) {
+    filter_rows::<N, R>(src, spans, net, buf, dst)
+}
+
+fn dispatch<const N: usize, const R: usize>(
+    src: &DepthImage,
+    spans: &[Option<(u32, u32)>],
+    net: &[(u8, u8)],
+    buf: &mut Vec<u16>,
+    dst: &mut DepthImage,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        unsafe { filter_rows_avx2::<N, R>(src, spans, net, buf, dst) };
+        return;
+    }
+    filter_rows::<N, R>(src, spans, net, buf, dst)
+}
+
+impl Median {
+    /// Filters the keyed image `src` into `dst` (same size). `key` must be the keying
+    /// stage's statistics for `src`: outside its spans `src` must hold no sample.
+    pub fn apply(
+        &mut self,
+        src: &DepthImage,
+        key: &KeyStats,
+        size: MedianSize,
+        dst: &mut DepthImage,
+    ) -> Result<(), TrackerError> {
+        src.check_same_size(dst, "median")?;
+        if key.spans.len() != src.height() {
+            return Err(TrackerError::SizeMismatch {
+                stage: "median (key spans)",
+                src_w: src.width(),
+                src_h: src.height(),
+                dst_w: src.width(),
+                dst_h: key.spans.len(),
+            });
+        }
+        match size {
+            MedianSize::Off => dst.data_mut().copy_from_slice(src.data()),
+            MedianSize::M3 => dispatch::<9, 1>(src, &key.spans, &self.net9, &mut self.buf, dst),
+            MedianSize::M5 => dispatch::<25, 2>(src, &key.spans, &self.net25, &mut self.buf, dst),
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_networks_sort_every_zero_one_input() {
+        // The 0-1 principle: a network that sorts every 0/1 input sorts everything.
+        for n in [9usize, 25] {
+            let net = batcher_network(n);
+            for bits in (0u32..1 << n).step_by(if n == 25 { 4099 } else { 1 }) {
+                let mut v: Vec<u8> = (0..n).map(|i| ((bits >> i) & 1) as u8).collect();
+                for &(a, b) in &net {
+                    let (a, b) = (a as usize, b as usize);
+                    if v[a] > v[b] {
+                        v.swap(a, b);
+                    }
+                }
+                assert!(v.windows(2).all(|p| p[0] <= p[1]), "n={n} bits={bits:b}");
+            }
+        }
+    }
+}

@@ -1,0 +1,282 @@
+//! Depth-step segmentation: hands are compact regions grown from the nearest points.
+//!
+//! 1. The body's depth is the lower median of the keyed samples (one pixel in 16).
+//! 2. Seeds are samples at least `seed_margin_mm` nearer than the body, taken nearest first.
+//! 3. From a seed a region grows 4-connected while the depth changes by at most `step_mm`
+//!    between neighbours, stays within `band_mm` behind the seed, and within `extent_mm`
+//!    of it across the image plane (in 3D, mm).
+//! 4. The region's border is classified edge by edge: a step down to the background or to
+//!    nothing is *clean*; a step toward something nearer is *occluded*; a neighbour within
+//!    the step but beyond the band or the extent (or the image border) is *cut*. A hand is
+//!    a region bounded mostly by clean edges: it is kept when its area is a hand's, less
+//!    than `max_cut` of its border is cut, less than `max_occluded` is occluded, it touches
+//!    no region kept before, and its seed is not at the image's edge. A region too large or
+//!    too cut is tried once more from the same seed with half the band (a hand held flat
+//!    against the body shows a shallower step).
+//!
+//! Regions kept are written into the mask as 1, 2, … in the order found.
+
+use serde::{Deserialize, Serialize};
+
+use super::{lower_median, SegmentStats};
+use crate::geometry::PixelRays;
+use crate::image::{DepthImage, Image};
+use crate::keying::KeyStats;
+use crate::TrackerError;
+
+/// Settings of the depth-step segmentation (all lengths mm, areas mm²).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DepthStepConfig {
+    /// How much nearer than the body a seed must be.
+    pub seed_margin_mm: f32,
+    /// Largest depth change between neighbouring samples of one region.
+    pub step_mm: f32,
+    /// Depth a region may reach behind its seed.
+    pub band_mm: f32,
+    /// Distance from the seed a region may reach across the image plane.
+    pub extent_mm: f32,
+    /// Smallest area of a hand.
+    pub min_area_mm2: f32,
+    /// Largest area of a hand.
+    pub max_area_mm2: f32,
+    /// Largest fraction of the border cut by the band, the extent or the image border.
+    pub max_cut: f32,
+    /// Largest fraction of the border that steps toward something nearer.
+    pub max_occluded: f32,
+    /// Seeds this close to the image border (pixels) are not hands (an arm entering the
+    /// image).
+    pub edge_margin_px: u32,
+}
+
+impl Default for DepthStepConfig {
+    fn default() -> Self {
+        Self {
+            seed_margin_mm: 80.0,
+            step_mm: 40.0,
+            band_mm: 130.0,
+            extent_mm: 180.0,
+            min_area_mm2: 1200.0,
+            max_area_mm2: 40_000.0,
+            max_cut: 0.4,
+            max_occluded: 0.25,
+            edge_margin_px: 2,
+        }
+    }
+}
+
+/// Scratch of the depth-step segmentation.
+#[derive(Debug, Clone, Default)]
+pub struct DepthStep {
+    sample: Vec<u16>,
+    seeds: Vec<u32>,
+    /// Stamp per pixel: which region attempt visited it.
+    stamp: Vec<u32>,
+    next_stamp: u32,
+    region: Vec<u32>,
+    /// Stamps of the regions kept this frame, in order.
+    kept: Vec<u32>,
+}
+
+/// Why a region was not kept (for the retry rule).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    Hand,
+    TooBigOrCut,
+    No,
+}
+
+impl DepthStep {
+    fn fresh_stamp(&mut self) -> u32 {
+        if self.next_stamp == u32::MAX {
+            self.stamp.fill(0);
+            self.kept.clear();
+            self.next_stamp = 0;
+        }
+        self.next_stamp += 1;
+        self.next_stamp
+    }
+
+    /// Segments `depth` (keyed, filtered) into `mask`, finding at most `max_hands` hands.
+    pub fn segment(
+        &mut self,
+        cfg: &DepthStepConfig,
+        depth: &DepthImage,
+        key: &KeyStats,
+        rays: &PixelRays,
+        max_hands: usize,
+        mask: &mut Image<u8>,
+    ) -> Result<SegmentStats, TrackerError> {
+        depth.check_same_size(mask, "depth-step segmentation")?;
+        let (w, h) = (depth.width(), depth.height());
+        mask.fill(0);
+        if self.stamp.len() != w * h {
+            self.stamp.clear();
+            self.stamp.resize(w * h, 0);
+            self.next_stamp = 0;
+        }
+        self.kept.clear();
+        let frame_first_stamp = self.next_stamp + 1;
+
+        self.sample.clear();
+        for (y, span) in key.spans.iter().enumerate().step_by(4) {
+            if let Some((a, b)) = *span {
+                let row = depth.row(y);
+                self.sample.extend(
+                    row[a as usize..=b as usize]
+                        .iter()
+                        .step_by(4)
+                        .copied()
+                        .filter(|&z| z != 0),
+                );
+            }
+        }
+        let Some(body) = lower_median(&mut self.sample) else {
+            return Ok(SegmentStats::default());
+        };
+        let limit = body as f32 - cfg.seed_margin_mm;
+        self.seeds.clear();
+        for (y, span) in key.spans.iter().enumerate() {
+            if let Some((a, b)) = *span {
+                let row = depth.row(y);
+                for x in a as usize..=b as usize {
+                    let z = row[x];
+                    if z != 0 && (z as f32) <= limit {
+                        self.seeds.push((y * w + x) as u32);
+                    }
+                }
+            }
+        }
+
+        let attempts = 4 * max_hands + 4;
+        let mut found = 0u32;
+        for _ in 0..attempts {
+            if found as usize >= max_hands {
+                break;
+            }
+            // The nearest seed no region of this frame has visited.
+            let mut best: Option<(u16, u32)> = None;
+            for &s in &self.seeds {
+                if self.stamp[s as usize] >= frame_first_stamp {
+                    continue;
+                }
+                let z = depth.data()[s as usize];
+                if best.is_none_or(|(bz, _)| z < bz) {
+                    best = Some((z, s));
+                }
+            }
+            let Some((_, seed)) = best else { break };
+            let mut band = cfg.band_mm;
+            let mut verdict = self.grow(cfg, depth, rays, seed, band);
+            if verdict == Verdict::TooBigOrCut {
+                band *= 0.5;
+                verdict = self.grow(cfg, depth, rays, seed, band);
+            }
+            if verdict == Verdict::Hand {
+                found += 1;
+                self.kept.push(self.next_stamp);
+                let data = mask.data_mut();
+                for &p in &self.region {
+                    data[p as usize] = found as u8;
+                }
+            }
+        }
+        Ok(SegmentStats {
+            body_mm: Some(body),
+            found,
+        })
+    }
+
+    /// Grows one region from `seed` with a fresh stamp; the region's pixels are left in
+    /// `self.region`.
+    fn grow(
+        &mut self,
+        cfg: &DepthStepConfig,
+        depth: &DepthImage,
+        rays: &PixelRays,
+        seed: u32,
+        band_mm: f32,
+    ) -> Verdict {
+        let stamp = self.fresh_stamp();
+        let (w, h) = (depth.width(), depth.height());
+        let d = depth.data();
+        let seed_z = d[seed as usize];
+        let (sx, sy) = (seed as usize % w, seed as usize / w);
+        let sp = rays.point_mm(sx, sy, seed_z as f32);
+        let far = seed_z as f32 + band_mm;
+        let extent2 = cfg.extent_mm * cfg.extent_mm;
+        let step = cfg.step_mm;
+        let (mut clean, mut cut, mut occluded) = (0u32, 0u32, 0u32);
+        let mut joins = false;
+        let mut area = 0.0f32;
+        let mm_per_px2 = {
+            let k = rays.mm_per_px(1.0);
+            k * k
+        };
+        self.region.clear();
+        self.region.push(seed);
+        self.stamp[seed as usize] = stamp;
+        let mut head = 0;
+        while head < self.region.len() {
+            let p = self.region[head] as usize;
+            head += 1;
+            let zp = d[p] as f32;
+            area += zp * zp * mm_per_px2;
+            let (x, y) = (p % w, p / w);
+            let neighbours = [
+                (x > 0).then(|| p - 1),
+                (x + 1 < w).then(|| p + 1),
+                (y > 0).then(|| p - w),
+                (y + 1 < h).then(|| p + w),
+            ];
+            for q in neighbours {
+                let Some(q) = q else {
+                    cut += 1;
+                    continue;
+                };
+                let sq = self.stamp[q];
+                if sq == stamp {
+                    continue;
+                }
+                let zq = d[q] as f32;
+                if d[q] == 0 || zq > zp + step {
+                    clean += 1;
+                    continue;
+                }
+                if zq < zp - step {
+                    occluded += 1;
+                    continue;
+                }
+                if self.kept.contains(&sq) {
+                    joins = true;
+                    continue;
+                }
+                let qp = rays.point_mm(q % w, q / w, zq);
+                let (dx, dy) = (qp[0] - sp[0], qp[1] - sp[1]);
+                if zq > far || dx * dx + dy * dy > extent2 {
+                    cut += 1;
+                    continue;
+                }
+                self.stamp[q] = stamp;
+                self.region.push(q as u32);
+            }
+            if area > cfg.max_area_mm2 * 1.5 {
+                return Verdict::TooBigOrCut;
+            }
+        }
+        let border = (clean + cut + occluded).max(1) as f32;
+        let m = cfg.edge_margin_px as usize;
+        let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
+        if area > cfg.max_area_mm2 || cut as f32 > cfg.max_cut * border {
+            return Verdict::TooBigOrCut;
+        }
+        if joins
+            || at_edge
+            || area < cfg.min_area_mm2
+            || occluded as f32 > cfg.max_occluded * border
+        {
+            return Verdict::No;
+        }
+        Verdict::Hand
+    }
+}

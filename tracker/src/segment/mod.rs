@@ -1,0 +1,49 @@
+//! Segmentation: which keyed pixels belong to a hand.
+//!
+//! Two methods, chosen by [`SegmentMethod`]:
+//! - [`x_depth`]: the paper's. Per image column the nearest depth (its "x-depth" top view);
+//!   the body is the median of those; a pixel is hand when it is `hand_margin_mm` nearer
+//!   than the body. It needs the hand well in front of the body.
+//! - [`depth_step`] (the default): hands are compact regions, bounded by depth steps, that
+//!   grow from the nearest points; it finds a hand only slightly in front of the body.
+//!
+//! Both write a mask (`0` = not hand, non-zero = hand) for the labeller.
+
+pub mod depth_step;
+pub mod x_depth;
+
+use serde::{Deserialize, Serialize};
+
+pub use depth_step::{DepthStep, DepthStepConfig};
+pub use x_depth::{XDepth, XDepthConfig};
+
+/// Which segmentation runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SegmentMethod {
+    /// Regions grown from the nearest points, bounded by depth steps (the default).
+    #[default]
+    DepthStep,
+    /// The paper's x-depth threshold.
+    XDepth,
+}
+
+/// What a segmentation found besides the mask.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct SegmentStats {
+    /// The body's depth (median of the keyed samples or of the columns' nearest), mm;
+    /// `None` when the key held nothing.
+    pub body_mm: Option<u16>,
+    /// Regions accepted as hands (depth step) or mask pixels (x-depth).
+    pub found: u32,
+}
+
+/// The lower median of `v` (reordered), `None` when empty.
+pub(crate) fn lower_median(v: &mut [u16]) -> Option<u16> {
+    if v.is_empty() {
+        return None;
+    }
+    let k = (v.len() - 1) / 2;
+    let (_, m, _) = v.select_nth_unstable(k);
+    Some(*m)
+}
