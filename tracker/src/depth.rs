@@ -10,18 +10,18 @@ use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples};
 use crate::geometry::PixelRays;
 use crate::image::{DepthImage, MAX_DEPTH_MM};
 
-/// Decoder scratch: the 8-bit code table of the current encoding.
-#[derive(Debug, Clone, Default)]
-pub struct Decoder {
-    table_for: Option<DepthEncoding>,
-    /// Millimetres per 8-bit code (index 0 unused: no measurement).
-    code_mm: Vec<f32>,
-}
+/// The decoder (no state: the frame says everything needed).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Decoder;
 
 #[inline]
 fn to_mm(v: f32) -> u16 {
-    // Non-negative inputs: +0.5 and truncation round to nearest without a libm call.
-    (v + 0.5).min(MAX_DEPTH_MM as f32) as u16
+    // +0.5 and truncation round to nearest without a libm call (inputs are non-negative).
+    let c = (v + 0.5).min(MAX_DEPTH_MM as f32).max(0.0);
+    // SAFETY: `min` / `max` return a number in 0..=32767 (a NaN input yields 0.0, as f32's
+    // min/max return the non-NaN operand), so the truncation is in range; the unchecked
+    // cast is what lets the loop vectorise (cvttps2dq instead of saturating scalar code).
+    unsafe { c.to_int_unchecked::<i32>() as u16 }
 }
 
 /// A 16-bit sample's millimetres: 0 stays "no measurement", and a sample under half a
@@ -35,50 +35,78 @@ fn unit_mm(raw: u16, mm: f32) -> u16 {
     }
 }
 
+/// An 8-bit code's millimetres times `f`: the arithmetic of
+/// [`vts_camera::DepthEncoding::decode`], in the same order, so the bits agree.
+#[inline(always)]
+fn code_mm(code: u8, near_m: f32, step_m: f32, f: f32) -> u16 {
+    let m = near_m + (255.0 - code as f32) * step_m;
+    let mm = to_mm(m * 1000.0 * f);
+    if code == 0 {
+        0
+    } else {
+        mm
+    }
+}
+
+#[inline(always)]
+fn decode_into(frame: &DepthFrame, factors: Option<&[f32]>, dst: &mut [u16]) {
+    match (frame.samples(), frame.encoding()) {
+        (DepthSamples::Codes8(src), DepthEncoding::Codes8 { window }) => {
+            let (near, step) = (window.near_m, window.step_m());
+            match factors {
+                Some(fs) => {
+                    for ((d, &c), &f) in dst.iter_mut().zip(src).zip(fs) {
+                        *d = code_mm(c, near, step, f);
+                    }
+                }
+                None => {
+                    for (d, &c) in dst.iter_mut().zip(src) {
+                        *d = code_mm(c, near, step, 1.0);
+                    }
+                }
+            }
+        }
+        (DepthSamples::Unit16(src), DepthEncoding::Unit16 { unit_m }) => {
+            let k = (unit_m * 1000.0) as f32;
+            match factors {
+                Some(fs) => {
+                    for ((d, &r), &f) in dst.iter_mut().zip(src).zip(fs) {
+                        *d = unit_mm(r, r as f32 * k * f);
+                    }
+                }
+                None => {
+                    for (d, &r) in dst.iter_mut().zip(src) {
+                        *d = unit_mm(r, r as f32 * k);
+                    }
+                }
+            }
+        }
+        // A frame's buffer always matches its encoding (the camera crate checks it).
+        _ => dst.fill(0),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn decode_into_avx2(frame: &DepthFrame, factors: Option<&[f32]>, dst: &mut [u16]) {
+    decode_into(frame, factors, dst)
+}
+
 impl Decoder {
     /// Decodes `frame` into `out` (resized to the frame). `rays` must be prepared for the
     /// frame's size; it is read only for radial samples.
     pub fn decode(&mut self, frame: &DepthFrame, rays: &PixelRays, out: &mut DepthImage) {
         let (w, h) = (frame.width() as usize, frame.height() as usize);
         out.resize(w, h);
-        let enc = frame.encoding();
-        let radial = frame.kind() == DepthKind::Radial;
         let factors = rays.z_per_radial();
-        let factor_ok = factors.len() == w * h;
-        let dst = out.data_mut();
-        match (frame.samples(), enc) {
-            (DepthSamples::Codes8(src), DepthEncoding::Codes8 { .. }) => {
-                if self.table_for != Some(enc) {
-                    self.code_mm.clear();
-                    self.code_mm
-                        .extend((0..=255u16).map(|c| enc.decode(c).map_or(0.0, |m| m * 1000.0)));
-                    self.table_for = Some(enc);
-                }
-                let table = &self.code_mm;
-                if radial && factor_ok {
-                    for ((d, &c), &f) in dst.iter_mut().zip(src).zip(factors) {
-                        *d = to_mm(table[c as usize] * f);
-                    }
-                } else {
-                    for (d, &c) in dst.iter_mut().zip(src) {
-                        *d = to_mm(table[c as usize]);
-                    }
-                }
-            }
-            (DepthSamples::Unit16(src), DepthEncoding::Unit16 { unit_m }) => {
-                let k = (unit_m * 1000.0) as f32;
-                if radial && factor_ok {
-                    for ((d, &r), &f) in dst.iter_mut().zip(src).zip(factors) {
-                        *d = unit_mm(r, r as f32 * k * f);
-                    }
-                } else {
-                    for (d, &r) in dst.iter_mut().zip(src) {
-                        *d = unit_mm(r, r as f32 * k);
-                    }
-                }
-            }
-            // A frame's buffer always matches its encoding (the camera crate checks it).
-            _ => dst.fill(0),
+        let factors =
+            (frame.kind() == DepthKind::Radial && factors.len() == w * h).then_some(factors);
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time just above).
+            unsafe { decode_into_avx2(frame, factors, out.data_mut()) };
+            return;
         }
+        decode_into(frame, factors, out.data_mut())
     }
 }

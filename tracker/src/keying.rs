@@ -39,10 +39,32 @@ pub struct Key {
 pub struct KeyStats {
     /// Per row: `Some((first, last))` kept column (inclusive), `None` for an empty row.
     pub spans: Vec<Option<(u32, u32)>>,
-    /// Kept samples.
-    pub count: usize,
-    /// Mean column of the kept samples (the body's middle when the user fills the key).
+    /// Mean of the spans' middle columns, weighted by their widths (the body's middle when
+    /// the user fills the key).
     pub mean_x: f32,
+}
+
+/// Keeps `z` in `[near, far]`; returns the first and last kept offsets.
+#[inline(always)]
+fn key_row(inp: &[u16], out: &mut [u16], near: u16, far: u16) -> Option<(usize, usize)> {
+    for (o, &z) in out.iter_mut().zip(inp) {
+        *o = if z >= near && z <= far { z } else { 0 };
+    }
+    // Find the ends 16 samples at a time (vectorised), then within the chunk.
+    let any = |c: &[u16]| c.iter().fold(false, |a, &z| a | (z != 0));
+    let n = out.len();
+    let chunk = |c: usize| &out[c * 16..((c + 1) * 16).min(n)];
+    let fc = out.chunks(16).position(any)?;
+    let first = fc * 16 + chunk(fc).iter().position(|&z| z != 0)?;
+    let lc = (fc..n.div_ceil(16)).rev().find(|&c| any(chunk(c)))?;
+    let last = lc * 16 + chunk(lc).iter().rposition(|&z| z != 0)?;
+    Some((first, last))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn key_row_avx2(inp: &[u16], out: &mut [u16], near: u16, far: u16) -> Option<(usize, usize)> {
+    key_row(inp, out, near, far)
 }
 
 impl Key {
@@ -65,39 +87,40 @@ impl Key {
             None => (0, w, 0, h),
         };
         stats.spans.clear();
-        stats.count = 0;
-        let mut sum_x = 0u64;
+        let (mut weight, mut sum_mid) = (0.0f64, 0.0f64);
         let (near, far) = (self.near_mm.max(1), self.far_mm);
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = crate::simd::avx2();
         for y in 0..h {
             let out = dst.row_mut(y);
-            if y < y0 || y >= y1 {
+            if y < y0 || y >= y1 || x0 >= x1 {
                 out.fill(0);
                 stats.spans.push(None);
                 continue;
             }
-            let inp = src.row(y);
+            let inp = &src.row(y)[x0..x1];
             out[..x0].fill(0);
             out[x1..].fill(0);
-            for (o, &z) in out[x0..x1].iter_mut().zip(&inp[x0..x1]) {
-                *o = if z >= near && z <= far { z } else { 0 };
-            }
-            let row = &out[x0..x1];
-            let first = row.iter().position(|&z| z != 0);
-            let span = first.map(|f| {
-                let l = row.iter().rposition(|&z| z != 0).unwrap_or(f);
-                ((x0 + f) as u32, (x0 + l) as u32)
-            });
-            if span.is_some() {
-                for (i, &z) in row.iter().enumerate() {
-                    let k = (z != 0) as u64;
-                    stats.count += k as usize;
-                    sum_x += k * (x0 + i) as u64;
-                }
+            let kept = &mut out[x0..x1];
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU supports AVX2 when `avx2` is set (checked at run time).
+            let ends = if avx2 {
+                unsafe { key_row_avx2(inp, kept, near, far) }
+            } else {
+                key_row(inp, kept, near, far)
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let ends = key_row(inp, kept, near, far);
+            let span = ends.map(|(f, l)| ((x0 + f) as u32, (x0 + l) as u32));
+            if let Some((f, l)) = span {
+                let width = (l - f + 1) as f64;
+                weight += width;
+                sum_mid += width * (f as f64 + l as f64) / 2.0;
             }
             stats.spans.push(span);
         }
-        stats.mean_x = if stats.count > 0 {
-            sum_x as f32 / stats.count as f32
+        stats.mean_x = if weight > 0.0 {
+            (sum_mid / weight) as f32
         } else {
             w as f32 / 2.0
         };

@@ -8,7 +8,6 @@
 //! plain GrassFire definition the proptest compares with.
 
 use crate::image::Image;
-use crate::TrackerError;
 
 /// One component's size, bounding box and raw moments (pixel coordinates).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -37,9 +36,13 @@ struct Run {
     value: u8,
 }
 
-/// Scratch of the labeller.
+/// The labeller: its label image and scratch.
+///
+/// The label image is its own, so that each call clears only the runs the previous call
+/// wrote instead of the whole image.
 #[derive(Debug, Clone, Default)]
 pub struct Labeller {
+    labels: Image<u32>,
     runs: Vec<Run>,
     parent: Vec<u32>,
     label_of_root: Vec<u32>,
@@ -70,14 +73,23 @@ impl Labeller {
         &self.components
     }
 
-    /// Labels `mask` into `labels` (same size).
-    pub fn label(
-        &mut self,
-        mask: &Image<u8>,
-        labels: &mut Image<u32>,
-    ) -> Result<&[Component], TrackerError> {
-        mask.check_same_size(labels, "labelling")?;
+    /// The label image of the last call: 0 background, component `i` as `i + 1`.
+    pub fn labels(&self) -> &Image<u32> {
+        &self.labels
+    }
+
+    /// Labels `mask`; the label image is then [`Labeller::labels`].
+    pub fn label(&mut self, mask: &Image<u8>) -> &[Component] {
         let (w, h) = (mask.width(), mask.height());
+        if self.labels.width() != w || self.labels.height() != h {
+            self.labels.resize(w, h);
+            self.labels.fill(0);
+        } else {
+            for r in &self.runs {
+                self.labels.row_mut(r.y as usize)[r.start as usize..r.end as usize].fill(0);
+            }
+        }
+        let labels = &mut self.labels;
         self.runs.clear();
         self.parent.clear();
         let mut prev_row = 0..0; // runs of the previous row
@@ -86,6 +98,11 @@ impl Labeller {
             let first = self.runs.len();
             let mut x = 0;
             while x < w {
+                // Skip background eight pixels at a time.
+                if x + 8 <= w && row[x..x + 8] == [0u8; 8] {
+                    x += 8;
+                    continue;
+                }
                 let v = row[x];
                 if v == 0 {
                     x += 1;
@@ -126,7 +143,6 @@ impl Labeller {
         self.label_of_root.clear();
         self.label_of_root.resize(self.runs.len(), 0);
         self.components.clear();
-        labels.fill(0);
         for i in 0..self.runs.len() {
             let root = find(&mut self.parent, i as u32) as usize;
             if self.label_of_root[root] == 0 {
@@ -154,7 +170,7 @@ impl Labeller {
             c.bbox[3] = c.bbox[3].max(r.y);
             labels.row_mut(r.y as usize)[r.start as usize..r.end as usize].fill(label);
         }
-        Ok(&self.components)
+        &self.components
     }
 }
 

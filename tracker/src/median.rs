@@ -8,7 +8,8 @@
 //!
 //! The fast path sorts 16 pixels at once with a Batcher odd–even merge network (pruned to
 //! `n` inputs) over `i16` lanes, so missing samples (0) sort first and their count selects
-//! the order statistic without a branch. It works only across the columns that the key's
+//! the order statistic without a branch. On CPUs with AVX2 the network runs written out in
+//! 256-bit registers ([`avx2`]); elsewhere a portable copy walks the network's table. It works only across the columns that the key's
 //! row spans can reach: elsewhere every window is empty, so the output is 0 either way.
 //! [`median_naive`] is the definition, and a proptest holds the two equal.
 
@@ -92,24 +93,31 @@ pub fn median_naive(
 const LANES: usize = 16;
 
 /// Batcher's odd–even merge sort network for `2^p ≥ n` inputs, keeping only comparators
-/// between the first `n` (exact when the missing inputs would be +∞).
-fn batcher_network(n: usize) -> Vec<(u8, u8)> {
+/// between the first `n` (exact when the missing inputs would be +∞). Fills `out` (when
+/// given room) and returns the comparator count. [`avx2`] holds this function's networks
+/// for 9 and 25 written out (a test checks they are equal).
+fn batcher(n: usize, out: &mut [(u8, u8)]) -> usize {
     let mut size = 1;
     while size < n {
         size *= 2;
     }
-    let mut out = Vec::new();
+    let mut count = 0;
     let mut p = 1;
     while p < size {
         let mut k = p;
         while k >= 1 {
             let mut j = k % p;
             while j + k < size {
-                for i in 0..k.min(size - j - k) {
+                let mut i = 0;
+                while i < k && i < size - j - k {
                     let (a, b) = (i + j, i + j + k);
                     if a / (2 * p) == b / (2 * p) && a < n && b < n {
-                        out.push((a as u8, b as u8));
+                        if count < out.len() {
+                            out[count] = (a as u8, b as u8);
+                        }
+                        count += 1;
                     }
+                    i += 1;
                 }
                 j += 2 * k;
             }
@@ -117,10 +125,17 @@ fn batcher_network(n: usize) -> Vec<(u8, u8)> {
         }
         p *= 2;
     }
-    out
+    count
 }
 
-/// Scratch of the fast median: the networks, and the reference's buffer for narrow spans.
+fn batcher_network(n: usize) -> Vec<(u8, u8)> {
+    let mut v = vec![(0, 0); batcher(n, &mut [])];
+    batcher(n, &mut v);
+    v
+}
+
+/// Scratch of the fast median: the portable path's networks, and the reference's buffer
+/// for spans narrower than 16.
 #[derive(Debug, Clone)]
 pub struct Median {
     net9: Vec<(u8, u8)>,
@@ -182,7 +197,7 @@ fn chunk<const N: usize, const R: usize>(
     x: usize,
     y: usize,
     net: &[(u8, u8)],
-    out: &mut [u16],
+    out: &mut [u16; LANES],
 ) {
     let mut s = [[0i16; LANES]; N];
     let side = 2 * R + 1;
@@ -198,13 +213,15 @@ fn chunk<const N: usize, const R: usize>(
     sort_and_pick::<N>(&mut s, net, out);
 }
 
+/// Runs `chunk(x, y, out)` (16 outputs from column `x` of row `y`) over every stretch
+/// the key's spans can reach; the rest of `dst` becomes 0.
 #[inline(always)]
-fn filter_rows<const N: usize, const R: usize>(
+fn filter_rows<const R: usize>(
     src: &DepthImage,
     spans: &[Option<(u32, u32)>],
-    net: &[(u8, u8)],
     buf: &mut Vec<u16>,
     dst: &mut DepthImage,
+    mut chunk: impl FnMut(usize, usize, &mut [u16; LANES]),
 ) {
     let (w, h) = (src.width(), src.height());
     for y in 0..h {
@@ -239,7 +256,7 @@ fn filter_rows<const N: usize, const R: usize>(
         loop {
             // The last chunk is moved back to end at x1; it recomputes a few equal outputs.
             let cx = x.min(x1 - LANES);
-            chunk::<N, R>(src, cx, y, net, &mut out);
+            chunk(cx, y, &mut out);
             dst.row_mut(y)[cx..cx + LANES].copy_from_slice(&out);
             if cx + LANES >= x1 {
                 break;
@@ -249,32 +266,302 @@ fn filter_rows<const N: usize, const R: usize>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn filter_rows_avx2<const N: usize, const R: usize>(
-    src: &DepthImage,
-    spans: &[Option<(u32, u32)>],
-    net: &[(u8, u8)],
-    buf: &mut Vec<u16>,
-    dst: &mut DepthImage,
-) {
-    filter_rows::<N, R>(src, spans, net, buf, dst)
-}
-
 fn dispatch<const N: usize, const R: usize>(
     src: &DepthImage,
     spans: &[Option<(u32, u32)>],
     net: &[(u8, u8)],
     buf: &mut Vec<u16>,
     dst: &mut DepthImage,
+    allow_avx2: bool,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if crate::simd::avx2() {
+    if allow_avx2 && crate::simd::avx2() {
         // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        unsafe { filter_rows_avx2::<N, R>(src, spans, net, buf, dst) };
+        unsafe { avx2::filter::<N, R>(src, spans, buf, dst) };
         return;
     }
-    filter_rows::<N, R>(src, spans, net, buf, dst)
+    let _ = allow_avx2;
+    filter_rows::<R>(src, spans, buf, dst, |x, y, out| {
+        chunk::<N, R>(src, x, y, net, out)
+    })
+}
+
+#[cfg(target_arch = "x86_64")]
+pub mod avx2 {
+    //! The AVX2 copy: the same networks, written out so all 9 (or 25) rows of 16 lanes
+    //! stay in registers.
+    use std::arch::x86_64::*;
+
+    use super::{filter_rows, LANES};
+    use crate::image::DepthImage;
+
+    /// The 9-input network (Batcher's, pruned).
+    pub const NET9: [(u8, u8); 28] = [
+        (0, 1),
+        (2, 3),
+        (4, 5),
+        (6, 7),
+        (0, 2),
+        (1, 3),
+        (4, 6),
+        (5, 7),
+        (1, 2),
+        (5, 6),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+        (2, 4),
+        (3, 5),
+        (1, 2),
+        (3, 4),
+        (5, 6),
+        (0, 8),
+        (4, 8),
+        (2, 4),
+        (3, 5),
+        (6, 8),
+        (1, 2),
+        (3, 4),
+        (5, 6),
+        (7, 8),
+    ];
+    /// The 25-input network (Batcher's, pruned).
+    pub const NET25: [(u8, u8); 140] = [
+        (0, 1),
+        (2, 3),
+        (4, 5),
+        (6, 7),
+        (8, 9),
+        (10, 11),
+        (12, 13),
+        (14, 15),
+        (16, 17),
+        (18, 19),
+        (20, 21),
+        (22, 23),
+        (0, 2),
+        (1, 3),
+        (4, 6),
+        (5, 7),
+        (8, 10),
+        (9, 11),
+        (12, 14),
+        (13, 15),
+        (16, 18),
+        (17, 19),
+        (20, 22),
+        (21, 23),
+        (1, 2),
+        (5, 6),
+        (9, 10),
+        (13, 14),
+        (17, 18),
+        (21, 22),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+        (8, 12),
+        (9, 13),
+        (10, 14),
+        (11, 15),
+        (16, 20),
+        (17, 21),
+        (18, 22),
+        (19, 23),
+        (2, 4),
+        (3, 5),
+        (10, 12),
+        (11, 13),
+        (18, 20),
+        (19, 21),
+        (1, 2),
+        (3, 4),
+        (5, 6),
+        (9, 10),
+        (11, 12),
+        (13, 14),
+        (17, 18),
+        (19, 20),
+        (21, 22),
+        (0, 8),
+        (1, 9),
+        (2, 10),
+        (3, 11),
+        (4, 12),
+        (5, 13),
+        (6, 14),
+        (7, 15),
+        (16, 24),
+        (4, 8),
+        (5, 9),
+        (6, 10),
+        (7, 11),
+        (20, 24),
+        (2, 4),
+        (3, 5),
+        (6, 8),
+        (7, 9),
+        (10, 12),
+        (11, 13),
+        (18, 20),
+        (19, 21),
+        (22, 24),
+        (1, 2),
+        (3, 4),
+        (5, 6),
+        (7, 8),
+        (9, 10),
+        (11, 12),
+        (13, 14),
+        (17, 18),
+        (19, 20),
+        (21, 22),
+        (23, 24),
+        (0, 16),
+        (1, 17),
+        (2, 18),
+        (3, 19),
+        (4, 20),
+        (5, 21),
+        (6, 22),
+        (7, 23),
+        (8, 24),
+        (8, 16),
+        (9, 17),
+        (10, 18),
+        (11, 19),
+        (12, 20),
+        (13, 21),
+        (14, 22),
+        (15, 23),
+        (4, 8),
+        (5, 9),
+        (6, 10),
+        (7, 11),
+        (12, 16),
+        (13, 17),
+        (14, 18),
+        (15, 19),
+        (20, 24),
+        (2, 4),
+        (3, 5),
+        (6, 8),
+        (7, 9),
+        (10, 12),
+        (11, 13),
+        (14, 16),
+        (15, 17),
+        (18, 20),
+        (19, 21),
+        (22, 24),
+        (1, 2),
+        (3, 4),
+        (5, 6),
+        (7, 8),
+        (9, 10),
+        (11, 12),
+        (13, 14),
+        (15, 16),
+        (17, 18),
+        (19, 20),
+        (21, 22),
+        (23, 24),
+    ];
+
+    macro_rules! network {
+        ($v:ident; $(($a:literal, $b:literal)),* $(,)?) => {
+            $( {
+                let lo = _mm256_min_epi16($v[$a], $v[$b]);
+                $v[$b] = _mm256_max_epi16($v[$a], $v[$b]);
+                $v[$a] = lo;
+            } )*
+        };
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn chunk<const N: usize, const R: usize>(
+        src: &DepthImage,
+        x: usize,
+        y: usize,
+        out: &mut [u16; LANES],
+    ) {
+        let side = 2 * R + 1;
+        let mut v = [_mm256_setzero_si256(); N];
+        for dy in 0..side {
+            let row = &src.row(y + dy - R)[x - R..x + R + LANES];
+            for dx in 0..side {
+                let lanes = &row[dx..dx + LANES];
+                // SAFETY: `lanes` holds exactly 16 u16 = 32 bytes; the load is unaligned.
+                v[dy * side + dx] = unsafe { _mm256_loadu_si256(lanes.as_ptr().cast()) };
+            }
+        }
+        if N == 9 {
+            network!(v;
+                (0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (1, 2), (5, 6),
+                (0, 4), (1, 5), (2, 6), (3, 7), (2, 4), (3, 5), (1, 2), (3, 4), (5, 6), (0, 8),
+                (4, 8), (2, 4), (3, 5), (6, 8), (1, 2), (3, 4), (5, 6), (7, 8),
+            );
+        } else {
+            network!(v;
+                (0, 1), (2, 3), (4, 5), (6, 7), (8, 9), (10, 11), (12, 13), (14, 15), (16, 17),
+                (18, 19), (20, 21), (22, 23), (0, 2), (1, 3), (4, 6), (5, 7), (8, 10), (9, 11),
+                (12, 14), (13, 15), (16, 18), (17, 19), (20, 22), (21, 23), (1, 2), (5, 6),
+                (9, 10), (13, 14), (17, 18), (21, 22), (0, 4), (1, 5), (2, 6), (3, 7), (8, 12),
+                (9, 13), (10, 14), (11, 15), (16, 20), (17, 21), (18, 22), (19, 23), (2, 4),
+                (3, 5), (10, 12), (11, 13), (18, 20), (19, 21), (1, 2), (3, 4), (5, 6),
+                (9, 10), (11, 12), (13, 14), (17, 18), (19, 20), (21, 22), (0, 8), (1, 9),
+                (2, 10), (3, 11), (4, 12), (5, 13), (6, 14), (7, 15), (16, 24), (4, 8), (5, 9),
+                (6, 10), (7, 11), (20, 24), (2, 4), (3, 5), (6, 8), (7, 9), (10, 12), (11, 13),
+                (18, 20), (19, 21), (22, 24), (1, 2), (3, 4), (5, 6), (7, 8), (9, 10),
+                (11, 12), (13, 14), (17, 18), (19, 20), (21, 22), (23, 24), (0, 16), (1, 17),
+                (2, 18), (3, 19), (4, 20), (5, 21), (6, 22), (7, 23), (8, 24), (8, 16),
+                (9, 17), (10, 18), (11, 19), (12, 20), (13, 21), (14, 22), (15, 23), (4, 8),
+                (5, 9), (6, 10), (7, 11), (12, 16), (13, 17), (14, 18), (15, 19), (20, 24),
+                (2, 4), (3, 5), (6, 8), (7, 9), (10, 12), (11, 13), (14, 16), (15, 17),
+                (18, 20), (19, 21), (22, 24), (1, 2), (3, 4), (5, 6), (7, 8), (9, 10),
+                (11, 12), (13, 14), (15, 16), (17, 18), (19, 20), (21, 22), (23, 24),
+            );
+        }
+        let zero = _mm256_setzero_si256();
+        let mut neg_zeros = zero;
+        for r in &v {
+            neg_zeros = _mm256_add_epi16(neg_zeros, _mm256_cmpeq_epi16(*r, zero));
+        }
+        // valid = N − zeros; the pick is zeros + (valid − 1) / 2; valid only when 2·valid > N.
+        let valid = _mm256_add_epi16(_mm256_set1_epi16(N as i16), neg_zeros);
+        let zeros = _mm256_sub_epi16(zero, neg_zeros);
+        let idx = _mm256_add_epi16(
+            zeros,
+            _mm256_srai_epi16::<1>(_mm256_sub_epi16(valid, _mm256_set1_epi16(1))),
+        );
+        let ok = _mm256_cmpgt_epi16(_mm256_add_epi16(valid, valid), _mm256_set1_epi16(N as i16));
+        let mut res = zero;
+        for (k, r) in v.iter().enumerate() {
+            let hit = _mm256_cmpeq_epi16(idx, _mm256_set1_epi16(k as i16));
+            res = _mm256_or_si256(res, _mm256_and_si256(*r, hit));
+        }
+        res = _mm256_and_si256(res, ok);
+        // SAFETY: `out` is 16 u16 = 32 bytes; the store is unaligned.
+        unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), res) };
+    }
+
+    /// The filter with AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn filter<const N: usize, const R: usize>(
+        src: &DepthImage,
+        spans: &[Option<(u32, u32)>],
+        buf: &mut Vec<u16>,
+        dst: &mut DepthImage,
+    ) {
+        filter_rows::<R>(src, spans, buf, dst, |x, y, out| {
+            chunk::<N, R>(src, x, y, out)
+        })
+    }
 }
 
 impl Median {
@@ -286,6 +573,29 @@ impl Median {
         key: &KeyStats,
         size: MedianSize,
         dst: &mut DepthImage,
+    ) -> Result<(), TrackerError> {
+        self.apply_with(src, key, size, dst, true)
+    }
+
+    /// [`Median::apply`] on the portable path even where AVX2 exists (to test and time the
+    /// two copies against each other).
+    pub fn apply_portable(
+        &mut self,
+        src: &DepthImage,
+        key: &KeyStats,
+        size: MedianSize,
+        dst: &mut DepthImage,
+    ) -> Result<(), TrackerError> {
+        self.apply_with(src, key, size, dst, false)
+    }
+
+    fn apply_with(
+        &mut self,
+        src: &DepthImage,
+        key: &KeyStats,
+        size: MedianSize,
+        dst: &mut DepthImage,
+        avx2: bool,
     ) -> Result<(), TrackerError> {
         src.check_same_size(dst, "median")?;
         if key.spans.len() != src.height() {
@@ -299,8 +609,12 @@ impl Median {
         }
         match size {
             MedianSize::Off => dst.data_mut().copy_from_slice(src.data()),
-            MedianSize::M3 => dispatch::<9, 1>(src, &key.spans, &self.net9, &mut self.buf, dst),
-            MedianSize::M5 => dispatch::<25, 2>(src, &key.spans, &self.net25, &mut self.buf, dst),
+            MedianSize::M3 => {
+                dispatch::<9, 1>(src, &key.spans, &self.net9, &mut self.buf, dst, avx2)
+            }
+            MedianSize::M5 => {
+                dispatch::<25, 2>(src, &key.spans, &self.net25, &mut self.buf, dst, avx2)
+            }
         }
         Ok(())
     }
@@ -326,5 +640,12 @@ mod tests {
                 assert!(v.windows(2).all(|p| p[0] <= p[1]), "n={n} bits={bits:b}");
             }
         }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_written_out_networks_are_batchers() {
+        assert_eq!(avx2::NET9.to_vec(), batcher_network(9));
+        assert_eq!(avx2::NET25.to_vec(), batcher_network(25));
     }
 }

@@ -124,8 +124,6 @@ pub struct Scratch {
     pub key: KeyStats,
     /// Hand mask.
     pub mask: Image<u8>,
-    /// Component labels.
-    pub labels: Image<u32>,
     /// The x-depth segmenter's scratch.
     pub x_depth: XDepth,
     /// The depth-step segmenter's scratch.
@@ -246,7 +244,6 @@ impl Tracker {
         s.keyed.resize(w, h);
         s.filtered.resize(w, h);
         s.mask.resize(w, h);
-        s.labels.resize(w, h);
         s.decoder.decode(frame, &self.rays, &mut s.decoded);
         self.key.apply(&s.decoded, &mut s.keyed, &mut s.key)?;
         s.median
@@ -265,7 +262,8 @@ impl Tracker {
                 &mut s.mask,
             )?,
         };
-        let comps = s.labeller.label(&s.mask, &mut s.labels)?;
+        s.labeller.label(&s.mask);
+        let comps = s.labeller.components();
         s.blobs.clear();
         for (i, c) in comps.iter().enumerate() {
             if c.area < self.cfg.min_area_px {
@@ -274,7 +272,7 @@ impl Tracker {
             let b = measure(
                 i as u32 + 1,
                 c,
-                &s.labels,
+                s.labeller.labels(),
                 &s.filtered,
                 &self.rays,
                 &self.cfg.touch.touch,

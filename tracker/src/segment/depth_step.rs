@@ -18,7 +18,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{lower_median, SegmentStats};
+use super::{lower_median_in, SegmentStats};
 use crate::geometry::PixelRays;
 use crate::image::{DepthImage, Image};
 use crate::keying::KeyStats;
@@ -69,6 +69,7 @@ impl Default for DepthStepConfig {
 #[derive(Debug, Clone, Default)]
 pub struct DepthStep {
     sample: Vec<u16>,
+    hist: Vec<u32>,
     seeds: Vec<u32>,
     /// Stamp per pixel: which region attempt visited it.
     stamp: Vec<u32>,
@@ -131,18 +132,31 @@ impl DepthStep {
                 );
             }
         }
-        let Some(body) = lower_median(&mut self.sample) else {
+        let (lo, hi) = (
+            self.sample.iter().copied().min().unwrap_or(1),
+            self.sample.iter().copied().max().unwrap_or(0),
+        );
+        let Some(body) = lower_median_in(&self.sample, lo, hi, &mut self.hist) else {
             return Ok(SegmentStats::default());
         };
-        let limit = body as f32 - cfg.seed_margin_mm;
+        // Seeds: 1 <= z <= limit, i.e. z − 1 < limit in wrapping arithmetic (0 wraps high).
+        let limit = (body as f32 - cfg.seed_margin_mm).max(0.0) as u16;
         self.seeds.clear();
         for (y, span) in key.spans.iter().enumerate() {
-            if let Some((a, b)) = *span {
-                let row = depth.row(y);
-                for x in a as usize..=b as usize {
-                    let z = row[x];
-                    if z != 0 && (z as f32) <= limit {
-                        self.seeds.push((y * w + x) as u32);
+            let Some((a, b)) = *span else { continue };
+            let row = &depth.row(y)[a as usize..=b as usize];
+            for (ci, chunk) in row.chunks(16).enumerate() {
+                // Most chunks hold no seed: test the whole chunk at once (vectorised) first.
+                if !chunk
+                    .iter()
+                    .fold(false, |any, &z| any | (z.wrapping_sub(1) < limit))
+                {
+                    continue;
+                }
+                let x0 = a as usize + ci * 16;
+                for (i, &z) in chunk.iter().enumerate() {
+                    if z.wrapping_sub(1) < limit {
+                        self.seeds.push((y * w + x0 + i) as u32);
                     }
                 }
             }

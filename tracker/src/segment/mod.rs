@@ -47,3 +47,32 @@ pub(crate) fn lower_median(v: &mut [u16]) -> Option<u16> {
     let (_, m, _) = v.select_nth_unstable(k);
     Some(*m)
 }
+
+/// The lower median of the samples in `v` that lie in `lo..=hi`, by a histogram of whole
+/// millimetres (`hist` is scratch); `None` when there is none.
+pub(crate) fn lower_median_in(v: &[u16], lo: u16, hi: u16, hist: &mut Vec<u32>) -> Option<u16> {
+    if hi < lo {
+        return None;
+    }
+    hist.clear();
+    hist.resize((hi - lo) as usize + 1, 0);
+    let mut n = 0u32;
+    for &z in v {
+        if z >= lo && z <= hi {
+            hist[(z - lo) as usize] += 1;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return None;
+    }
+    let k = (n - 1) / 2; // rank of the lower median, from 0
+    let mut seen = 0u32;
+    for (i, &c) in hist.iter().enumerate() {
+        seen += c;
+        if seen > k {
+            return Some(lo + i as u16);
+        }
+    }
+    None
+}
