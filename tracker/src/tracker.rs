@@ -368,19 +368,20 @@ impl Tracker {
             if taken[mi] || self.tracks.len() >= self.cfg.max_hands {
                 continue;
             }
-            let side = match self.tracks.first() {
-                Some(other) if self.tracks.len() == 1 => match other.side {
+            // The user faces the camera: their left hand is on the image's right. A side
+            // already taken by a live track goes to the other hand.
+            let by_position = if b.tip_px[0] > self.scratch.key.mean_x {
+                Side::Left
+            } else {
+                Side::Right
+            };
+            let side = if self.tracks.iter().any(|t| t.side == by_position) {
+                match by_position {
                     Side::Left => Side::Right,
                     Side::Right => Side::Left,
-                },
-                // The user faces the camera: their left hand is on the image's right.
-                _ => {
-                    if b.tip_px[0] > self.scratch.key.mean_x {
-                        Side::Left
-                    } else {
-                        Side::Right
-                    }
                 }
+            } else {
+                by_position
             };
             let id = self.next_id;
             self.next_id += 1;

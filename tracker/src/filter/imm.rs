@@ -32,10 +32,10 @@ pub struct ImmConfig {
 impl Default for ImmConfig {
     fn default() -> Self {
         Self {
-            calm_sigma: 30.0,
-            agile_sigma: 3000.0,
+            calm_sigma: 5.0,
+            agile_sigma: 10_000.0,
             measurement_var: 1.0,
-            switch_prob: 0.05,
+            switch_prob: 0.02,
         }
     }
 }

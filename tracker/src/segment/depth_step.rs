@@ -10,7 +10,8 @@
 //!    the step but beyond the band or the extent (or the image border) is *cut*. A hand is
 //!    a region bounded mostly by clean edges: it is kept when its area is a hand's, less
 //!    than `max_cut` of its border is cut, less than `max_occluded` is occluded, it touches
-//!    no region kept before, and its seed is not at the image's edge. A region too large or
+//!    no region kept before (at any depth step: that would be the hand's own arm), and its
+//!    seed is not at the image's edge. A region too large or
 //!    too cut is tried once more from the same seed with half the band (a hand held flat
 //!    against the body shows a shallower step).
 //!
@@ -252,6 +253,12 @@ impl DepthStep {
                 if sq == stamp {
                     continue;
                 }
+                // Touching a hand kept before, at any depth step: this is its arm or the
+                // body behind it.
+                if self.kept.contains(&sq) {
+                    joins = true;
+                    continue;
+                }
                 let zq = d[q] as f32;
                 if d[q] == 0 || zq > zp + step {
                     clean += 1;
@@ -259,10 +266,6 @@ impl DepthStep {
                 }
                 if zq < zp - step {
                     occluded += 1;
-                    continue;
-                }
-                if self.kept.contains(&sq) {
-                    joins = true;
                     continue;
                 }
                 let qp = rays.point_mm(q % w, q / w, zq);

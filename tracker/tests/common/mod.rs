@@ -1,0 +1,49 @@
+//! Drawn test frames: a body slab and hands as discs nearer than it, in 16-bit mm z.
+#![allow(dead_code)]
+
+use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, Intrinsics};
+
+/// A hand drawn as a disc of radius `r_px` at `(x, y)`, `z_mm` at its centre, rising
+/// `dome_mm` toward the rim (so its nearest point is the centre).
+#[derive(Debug, Clone, Copy)]
+pub struct DrawnHand {
+    pub x: f32,
+    pub y: f32,
+    pub r_px: f32,
+    pub z_mm: f32,
+    pub dome_mm: f32,
+}
+
+pub const MM: DepthEncoding = DepthEncoding::Unit16 { unit_m: 0.001 };
+
+pub fn intrinsics(w: u32, h: u32) -> Intrinsics {
+    Intrinsics::from_hfov(w, h, 44.0)
+}
+
+/// A `w × h` frame: a body slab at `body_mm` over the middle half of the columns and the
+/// lower 80 % of the rows, the hands in front, nothing elsewhere.
+pub fn drawn_frame(w: u32, h: u32, body_mm: f32, hands: &[DrawnHand], seq: u64) -> DepthFrame {
+    let mut v = vec![0u16; (w * h) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            if x > w / 4 && x < 3 * w / 4 && y > h / 5 {
+                v[i] = body_mm as u16;
+            }
+            for hd in hands {
+                let d = ((x as f32 - hd.x).powi(2) + (y as f32 - hd.y).powi(2)).sqrt();
+                if d <= hd.r_px {
+                    let z = hd.z_mm + hd.dome_mm * (d / hd.r_px).powi(2);
+                    if v[i] == 0 || (z as u16) < v[i] {
+                        v[i] = z as u16;
+                    }
+                }
+            }
+        }
+    }
+    let mut f =
+        DepthFrame::from_samples(w, h, MM, DepthKind::Z, DepthSamples::Unit16(v)).expect("frame");
+    f.sequence = seq;
+    f.timestamp_s = seq as f64 / 30.0;
+    f
+}
