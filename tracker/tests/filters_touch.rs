@@ -9,6 +9,13 @@ use vts_tracker::{EventKind, Plane, TouchState};
 
 const DT: f32 = 1.0 / 30.0;
 
+/// What [`drive`] saw: (frame, event) pairs, the state per frame, the down position per frame.
+type Drive = (
+    Vec<(usize, EventKind)>,
+    Vec<TouchState>,
+    Vec<Option<[f32; 2]>>,
+);
+
 #[test]
 fn the_kalman_filter_matches_a_hand_computed_step() {
     let cfg = KalmanConfig {
@@ -232,8 +239,8 @@ fn planes_fit_a_tilted_capture_and_reject_a_line() {
         }
     }
     let p = Plane::fit(&pts).expect("plane");
-    for k in 0..3 {
-        assert!((p.normal[k] - n[k] / len).abs() < 1e-4, "{:?}", p.normal);
+    for (got, want) in p.normal.iter().zip(n) {
+        assert!((got - want / len).abs() < 1e-4, "{:?}", p.normal);
     }
     assert!((p.offset_mm - 1500.0 / len).abs() < 0.05, "{}", p.offset_mm);
     for q in &pts {
