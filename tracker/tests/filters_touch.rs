@@ -160,13 +160,7 @@ fn touch_cfg() -> TouchConfig {
 }
 
 /// Steps a tracker through fingertip depths; returns (frame, event) pairs.
-fn drive(
-    depths: &[f32],
-) -> (
-    Vec<(usize, EventKind)>,
-    Vec<TouchState>,
-    Vec<Option<[f32; 2]>>,
-) {
+fn drive(depths: &[f32]) -> Drive {
     let cfg = touch_cfg();
     let mut t = TouchTracker::default();
     let (mut events, mut states, mut downs) = (vec![], vec![], vec![]);
