@@ -175,6 +175,7 @@ impl TrackerConfig {
         }
         fraction("depth_step.max_cut", d.max_cut)?;
         fraction("depth_step.max_occluded", d.max_occluded)?;
+        fraction("depth_step.max_edge", d.max_edge)?;
         positive("tip_band_mm", self.tip_band_mm)?;
         positive("association.gate_mm", self.association.gate_mm)?;
         let t = &self.touch;

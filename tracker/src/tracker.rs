@@ -346,8 +346,26 @@ impl Tracker {
                 }
             }
         }
-        // Drop tracks missed too long.
+        // Drop tracks missed too long; a coasting track also gives way to a new hand when
+        // every slot is taken (the hand it stood for is more likely that new one).
         let max_missed = self.cfg.association.max_missed;
+        let fresh = (0..blobs.len()).filter(|&mi| !taken[mi]).count();
+        let live = self
+            .tracks
+            .iter()
+            .filter(|t| t.missed <= max_missed)
+            .count();
+        for _ in 0..(live + fresh).saturating_sub(self.cfg.max_hands) {
+            let coasting = self
+                .tracks
+                .iter_mut()
+                .filter(|t| t.missed > 0 && t.missed <= max_missed)
+                .max_by_key(|t| t.missed);
+            match coasting {
+                Some(t) => t.missed = max_missed + 1,
+                None => break,
+            }
+        }
         for tr in self.tracks.iter_mut().filter(|tr| tr.missed > max_missed) {
             let px = tr.filter.position();
             if let Some(kind) = tr.touch.lost() {

@@ -7,9 +7,11 @@
 //!    of it across the image plane (in 3D, mm).
 //! 4. The region's border is classified edge by edge: a step down to the background or to
 //!    nothing is *clean*; a step toward something nearer is *occluded*; a neighbour within
-//!    the step but beyond the band or the extent (or the image border) is *cut*. A hand is
-//!    a region bounded mostly by clean edges: it is kept when its area is a hand's, less
-//!    than `max_cut` of its border is cut, less than `max_occluded` is occluded, it touches
+//!    the step but beyond the band or the extent is *cut*; a neighbour outside the image is
+//!    *edge* (so is one within `edge_margin_px` of it, where the median leaves no depth).
+//!    A hand is a region bounded mostly by clean edges: it is kept when its area is
+//!    a hand's, less than `max_cut` of its border is cut, less than `max_occluded` is
+//!    occluded, less than `max_edge` lies on the image's edge, it touches
 //!    no region kept before (at any depth step: that would be the hand's own arm), and its
 //!    seed is not at the image's edge. A region too large or
 //!    too cut is tried once more from the same seed with half the band (a hand held flat
@@ -45,8 +47,12 @@ pub struct DepthStepConfig {
     pub max_cut: f32,
     /// Largest fraction of the border that steps toward something nearer.
     pub max_occluded: f32,
-    /// Seeds this close to the image border (pixels) are not hands (an arm entering the
-    /// image).
+    /// Largest fraction of the border on the image's edge (more is an arm entering the
+    /// view, or a hand half out of it).
+    pub max_edge: f32,
+    /// Seeds this close to the image border (pixels) are not hands, and a region reaching
+    /// this close has reached the edge (at least 1; the default 2 covers the 5×5 median's
+    /// border).
     pub edge_margin_px: u32,
 }
 
@@ -57,10 +63,11 @@ impl Default for DepthStepConfig {
             step_mm: 40.0,
             band_mm: 130.0,
             extent_mm: 180.0,
-            min_area_mm2: 1200.0,
+            min_area_mm2: 3000.0,
             max_area_mm2: 40_000.0,
             max_cut: 0.4,
             max_occluded: 0.25,
+            max_edge: 0.05,
             edge_margin_px: 2,
         }
     }
@@ -221,7 +228,7 @@ impl DepthStep {
         let far = seed_z as f32 + band_mm;
         let extent2 = cfg.extent_mm * cfg.extent_mm;
         let step = cfg.step_mm;
-        let (mut clean, mut cut, mut occluded) = (0u32, 0u32, 0u32);
+        let (mut clean, mut cut, mut occluded, mut edge) = (0u32, 0u32, 0u32, 0u32);
         let mut joins = false;
         let mut area = 0.0f32;
         let mm_per_px2 = {
@@ -231,6 +238,7 @@ impl DepthStep {
         self.region.clear();
         self.region.push(seed);
         self.stamp[seed as usize] = stamp;
+        let m = (cfg.edge_margin_px as usize).max(1);
         let mut head = 0;
         while head < self.region.len() {
             let p = self.region[head] as usize;
@@ -246,11 +254,18 @@ impl DepthStep {
             ];
             for q in neighbours {
                 let Some(q) = q else {
-                    cut += 1;
+                    edge += 1;
                     continue;
                 };
                 let sq = self.stamp[q];
                 if sq == stamp {
+                    continue;
+                }
+                // The outermost rows and columns hold no filtered depth (the median's
+                // border): reaching them is reaching the edge.
+                let (qx, qy) = (q % w, q / w);
+                if qx < m || qy < m || qx + m >= w || qy + m >= h {
+                    edge += 1;
                     continue;
                 }
                 // Touching a hand kept before, at any depth step: this is its arm or the
@@ -281,14 +296,14 @@ impl DepthStep {
                 return Verdict::TooBigOrCut;
             }
         }
-        let border = (clean + cut + occluded).max(1) as f32;
-        let m = cfg.edge_margin_px as usize;
+        let border = (clean + cut + occluded + edge).max(1) as f32;
         let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
         if area > cfg.max_area_mm2 || cut as f32 > cfg.max_cut * border {
             return Verdict::TooBigOrCut;
         }
         if joins
             || at_edge
+            || edge as f32 > cfg.max_edge * border
             || area < cfg.min_area_mm2
             || occluded as f32 > cfg.max_occluded * border
         {
