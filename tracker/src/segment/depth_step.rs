@@ -45,6 +45,8 @@ pub struct DepthStepConfig {
     pub max_area_mm2: f32,
     /// Largest fraction of the border cut by the band, the extent or the image border.
     pub max_cut: f32,
+    /// Largest cut fraction when retrying close to the body.
+    pub max_cut_close: f32,
     /// Largest fraction of the border that steps toward something nearer.
     pub max_occluded: f32,
     /// Largest fraction of the border on the image's edge (more is an arm entering the
@@ -59,13 +61,14 @@ pub struct DepthStepConfig {
 impl Default for DepthStepConfig {
     fn default() -> Self {
         Self {
-            seed_margin_mm: 80.0,
+            seed_margin_mm: 40.0,
             step_mm: 40.0,
             band_mm: 130.0,
             extent_mm: 180.0,
-            min_area_mm2: 3000.0,
+            min_area_mm2: 2000.0,
             max_area_mm2: 40_000.0,
             max_cut: 0.4,
+            max_cut_close: 0.9,
             max_occluded: 0.25,
             max_edge: 0.05,
             edge_margin_px: 2,
@@ -188,11 +191,13 @@ impl DepthStep {
                 }
             }
             let Some((_, seed)) = best else { break };
-            let mut band = cfg.band_mm;
-            let mut verdict = self.grow(cfg, depth, rays, seed, band);
+            let mut verdict = self.grow(cfg, depth, rays, seed, cfg.band_mm, cfg.max_cut);
             if verdict == Verdict::TooBigOrCut {
-                band *= 0.5;
-                verdict = self.grow(cfg, depth, rays, seed, band);
+                // Close to the body: keep to the part well in front of it, and expect the
+                // band to cut much of the border (the hand goes on behind it).
+                let gap = body as f32 - depth.data()[seed as usize] as f32;
+                let band = (0.6 * gap).clamp(cfg.step_mm, 0.5 * cfg.band_mm);
+                verdict = self.grow(cfg, depth, rays, seed, band, cfg.max_cut_close);
             }
             if verdict == Verdict::Hand {
                 found += 1;
@@ -218,6 +223,7 @@ impl DepthStep {
         rays: &PixelRays,
         seed: u32,
         band_mm: f32,
+        max_cut: f32,
     ) -> Verdict {
         let stamp = self.fresh_stamp();
         let (w, h) = (depth.width(), depth.height());
@@ -298,7 +304,7 @@ impl DepthStep {
         }
         let border = (clean + cut + occluded + edge).max(1) as f32;
         let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
-        if area > cfg.max_area_mm2 || cut as f32 > cfg.max_cut * border {
+        if area > cfg.max_area_mm2 || cut as f32 > max_cut * border {
             return Verdict::TooBigOrCut;
         }
         if joins
