@@ -224,11 +224,14 @@ fn filter_rows<const R: usize>(
     mut chunk: impl FnMut(usize, usize, &mut [u16; LANES]),
 ) {
     let (w, h) = (src.width(), src.height());
-    for y in 0..h {
-        dst.row_mut(y).fill(0);
-    }
     if w <= 2 * R || h <= 2 * R {
+        dst.data_mut().fill(0);
         return;
+    }
+    // Only what no window reaches is cleared: the border rows, and per row the columns
+    // outside the stretch computed below.
+    for y in (0..R).chain(h - R..h) {
+        dst.row_mut(y).fill(0);
     }
     for y in R..h - R {
         let (mut lo, mut hi) = (usize::MAX, 0usize);
@@ -236,14 +239,15 @@ fn filter_rows<const R: usize>(
             lo = lo.min(s.0 as usize);
             hi = hi.max(s.1 as usize);
         }
-        if lo > hi {
-            continue;
-        }
         let x0 = lo.saturating_sub(R).max(R);
-        let x1 = (hi + R + 1).min(w - R); // exclusive
-        if x1 <= x0 {
+        let x1 = hi.saturating_add(R + 1).min(w - R); // exclusive
+        if lo > hi || x1 <= x0 {
+            dst.row_mut(y).fill(0);
             continue;
         }
+        let row = dst.row_mut(y);
+        row[..x0].fill(0);
+        row[x1..].fill(0);
         let mut out = [0u16; LANES];
         if x1 - x0 < LANES {
             for x in x0..x1 {

@@ -67,7 +67,7 @@ impl Default for DepthStepConfig {
             extent_mm: 180.0,
             min_area_mm2: 2000.0,
             max_area_mm2: 40_000.0,
-            max_cut: 0.4,
+            max_cut: 0.5,
             max_cut_close: 0.9,
             max_occluded: 0.25,
             max_edge: 0.05,
@@ -230,7 +230,14 @@ impl DepthStep {
         let d = depth.data();
         let seed_z = d[seed as usize];
         let (sx, sy) = (seed as usize % w, seed as usize / w);
-        let sp = rays.point_mm(sx, sy, seed_z as f32);
+        // The extent test uses the pinhole without distortion: a bound, not a measurement,
+        // and no table look-up per pixel (the table misses the cache at 640×480).
+        let (fx, fy, cx, cy) = rays
+            .intrinsics()
+            .map_or((1.0, 1.0, 0.0, 0.0), |k| (k.fx, k.fy, k.cx, k.cy));
+        let pinhole =
+            |x: usize, y: usize, z: f32| [(x as f32 - cx) / fx * z, (y as f32 - cy) / fy * z];
+        let sp = pinhole(sx, sy, seed_z as f32);
         let far = seed_z as f32 + band_mm;
         let extent2 = cfg.extent_mm * cfg.extent_mm;
         let step = cfg.step_mm;
@@ -289,7 +296,7 @@ impl DepthStep {
                     occluded += 1;
                     continue;
                 }
-                let qp = rays.point_mm(q % w, q / w, zq);
+                let qp = pinhole(qx, qy, zq);
                 let (dx, dy) = (qp[0] - sp[0], qp[1] - sp[1]);
                 if zq > far || dx * dx + dy * dy > extent2 {
                     cut += 1;
