@@ -110,3 +110,20 @@ fn settings_merge_over_the_base_and_bad_ones_are_located() {
         }
     }
 }
+
+#[test]
+fn the_readme_settings_example_is_a_valid_settings_file() {
+    let readme = include_str!("../README.md");
+    let start = readme
+        .find("```toml\nmax_hands")
+        .expect("settings block in the README")
+        + 8;
+    let end = start + readme[start..].find("```").expect("block end");
+    let cfg = apply_settings(&TrackerConfig::default(), &readme[start..end], "README.md")
+        .expect("the README's settings parse");
+    assert_eq!(
+        cfg,
+        TrackerConfig::default(),
+        "the README shows the defaults"
+    );
+}
