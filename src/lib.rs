@@ -5,8 +5,11 @@
 //! of recordings with their ground truth, and [tracking](track) of recordings. The `vts` binary is the command line over these.
 #![deny(missing_docs)]
 
+pub mod evaluate;
 pub mod generate;
+pub mod report;
 pub mod scenario;
+pub mod score;
 pub mod track;
 
 use std::path::PathBuf;

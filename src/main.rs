@@ -1,10 +1,13 @@
 //! The `vts` command line.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use rayon::prelude::*;
+use vts::evaluate::{self, ScenarioResult};
 use vts::scenario::{Scenario, DEFAULT_NAME, DEFAULT_SCENARIO};
+use vts_tracker::TrackerConfig;
 
 #[derive(Parser)]
 #[command(
@@ -13,12 +16,31 @@ use vts::scenario::{Scenario, DEFAULT_NAME, DEFAULT_SCENARIO};
     about = "Virtual TOF camera + spatial-touch tracker + harness"
 )]
 struct Cli {
+    /// What to do; `run` on the built-in default scenario when omitted.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job: simulate a scenario, track it, score the tracker against the truth,
+    /// and write everything into one folder.
+    Run {
+        /// Scenario file (TOML); the built-in default scenario when omitted.
+        scenario: Option<PathBuf>,
+        /// Output folder (replaced only once the new one is complete).
+        #[arg(long, default_value = "vts-run")]
+        out: PathBuf,
+        /// Tracker settings laid over the scenario's: `default`, `paper` or a TOML file.
+        #[arg(long, default_value = "default")]
+        config: String,
+        /// Worker threads for ray casting (0: all cores). Output is the same for any count.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Simulate a scenario and write a recording with its ground truth.
     Generate {
         /// Scenario file (TOML); the built-in default scenario when omitted.
@@ -48,6 +70,44 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Score tracks against a recording's ground truth.
+    Score {
+        /// The recording folder (with `truth.jsonl` and `scenario.toml`).
+        recording: PathBuf,
+        /// The tracks (`vts track`'s output).
+        #[arg(long, default_value = "tracks.jsonl")]
+        tracks: PathBuf,
+        /// Tracker settings the tracks were made with (for the planes and the screen).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Where to write the metrics (JSON); printed only when omitted.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run the whole scenario library and fail when a scenario misses its `[expect]`.
+    Regress {
+        /// The library's folder.
+        #[arg(long, default_value = "scenarios")]
+        dir: PathBuf,
+        /// Tracker settings laid under each scenario's: `default`, `paper` or a TOML file.
+        #[arg(long, default_value = "default")]
+        config: String,
+        /// Only scenarios whose name contains this.
+        #[arg(long)]
+        only: Option<String>,
+    },
+    /// Run the library under two tracker configurations and print them side by side.
+    Compare {
+        /// The library's folder.
+        #[arg(long, default_value = "scenarios")]
+        dir: PathBuf,
+        /// The first configuration: `default`, `paper` or a TOML file.
+        #[arg(long, default_value = "paper")]
+        a: String,
+        /// The second configuration.
+        #[arg(long, default_value = "default")]
+        b: String,
+    },
 }
 
 fn progress_bar(quiet: bool, what: &str) -> anyhow::Result<indicatif::ProgressBar> {
@@ -58,7 +118,7 @@ fn progress_bar(quiet: bool, what: &str) -> anyhow::Result<indicatif::ProgressBa
     };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} frames ({per_sec}, eta {eta})",
+            "{msg} [{bar:40}] {pos}/{len} ({per_sec}, eta {eta})",
         )
         .context("progress bar template")?
         .progress_chars("=> "),
@@ -67,23 +127,272 @@ fn progress_bar(quiet: bool, what: &str) -> anyhow::Result<indicatif::ProgressBa
     Ok(bar)
 }
 
+fn load_scenario(path: Option<&Path>) -> anyhow::Result<(Scenario, String, String)> {
+    let (text, origin) = match path {
+        Some(path) => (
+            std::fs::read_to_string(path)
+                .with_context(|| format!("reading scenario {}", path.display()))?,
+            path.display().to_string(),
+        ),
+        None => (DEFAULT_SCENARIO.to_string(), DEFAULT_NAME.to_string()),
+    };
+    let sc = Scenario::parse(&text, &origin)?;
+    Ok((sc, text, origin))
+}
+
+/// `default`, `paper`, or a settings file over the defaults.
+fn named_config(name: &str) -> anyhow::Result<TrackerConfig> {
+    Ok(match name {
+        "default" => TrackerConfig::default(),
+        "paper" => TrackerConfig::paper(),
+        path => {
+            let text = std::fs::read_to_string(path).with_context(|| {
+                format!(
+                    "reading tracker settings {path}; expected `default`, `paper` or a TOML file"
+                )
+            })?;
+            vts::track::apply_settings(&TrackerConfig::default(), &text, path)?
+        }
+    })
+}
+
+fn fmt(v: Option<f64>) -> String {
+    v.map_or("–".into(), |v| format!("{v:.3}"))
+}
+
+fn print_metrics(m: &vts::score::Metrics) {
+    println!("| metric | value |\n|---|---|");
+    println!(
+        "| truth hands scored / matched | {} / {} |",
+        m.truth_hands, m.matched
+    );
+    println!(
+        "| recall / MOTA / IDF1 | {} / {} / {} |",
+        fmt(m.recall),
+        fmt(m.mota),
+        fmt(m.idf1)
+    );
+    println!("| id switches | {} |", m.id_switches);
+    println!(
+        "| fingertip error raw, mm (median / p95) | {:.1} / {:.1} |",
+        m.tip_raw_mm.median, m.tip_raw_mm.p95
+    );
+    println!(
+        "| pointer error filtered, px (median / p95) | {:.2} / {:.2} |",
+        m.tip_filtered_px.median, m.tip_filtered_px.p95
+    );
+    println!(
+        "| touch downs truth / tracker / matched | {} / {} / {} |",
+        m.truth_touch_downs, m.touch_downs, m.touch_matched
+    );
+    println!(
+        "| touch F1 / latency frames / position error mm | {} / {} / {} |",
+        fmt(m.touch_f1),
+        fmt(m.touch_latency_frames),
+        fmt(m.touch_position_error_mm)
+    );
+    println!(
+        "| false touches per minute | {:.2} |",
+        m.false_touches_per_min
+    );
+    println!("| jitter while still, px | {} |", fmt(m.jitter_px));
+    println!("| lag on fast motion, frames | {} |", fmt(m.lag_frames));
+}
+
+fn write_json_atomic(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    let tmp = path.with_extension("json.partial");
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
+    Ok(())
+}
+
+fn run(
+    scenario: Option<&Path>,
+    out: &Path,
+    config: &str,
+    threads: usize,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    let (sc, text, origin) = load_scenario(scenario)?;
+    let cfg = sc.tracker_config(&named_config(config)?)?;
+    let name = out
+        .file_name()
+        .map_or("vts-run".into(), |n| n.to_string_lossy().into_owned());
+    let staging = out.with_file_name(format!(".{name}.partial"));
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging)
+            .with_context(|| format!("clearing {}", staging.display()))?;
+    }
+    std::fs::create_dir_all(&staging).with_context(|| format!("creating {}", staging.display()))?;
+    let started = std::time::Instant::now();
+    let bar = progress_bar(quiet, &format!("simulating {}", sc.name))?;
+    let rec = staging.join("recording");
+    let summary = vts::generate::generate(&sc, &text, &rec, threads, &mut |d, t| {
+        bar.set_length(t);
+        bar.set_position(d);
+    })
+    .with_context(|| format!("simulating {origin}"))?;
+    bar.set_message(format!("tracking {}", sc.name));
+    let tracks = staging.join("tracks.jsonl");
+    vts::track::track_recording(&rec, cfg, &tracks, &mut |d, t| {
+        bar.set_length(t);
+        bar.set_position(d);
+    })?;
+    bar.finish_and_clear();
+    let truth = evaluate::load_truth(&rec)?;
+    let outputs = evaluate::load_tracks(&tracks)?;
+    let p = sc.profile()?;
+    let screen = evaluate::screen_for(&cfg, p.width, p.height, &p.intrinsics);
+    let metrics = vts::score::score(&truth, &outputs, &cfg, &screen, p.fps, &Default::default());
+    let checks = evaluate::check(&sc, &metrics);
+    write_json_atomic(
+        &staging.join("metrics.json"),
+        &serde_json::json!({ "scenario": sc.name, "metrics": metrics, "checks": checks }),
+    )?;
+    vts::report::write_plots(&staging, &truth, &outputs, &sc)?;
+    vts_camera::recording::replace_dir(&staging, out)?;
+    println!(
+        "`{}`: {} frames simulated, tracked and scored in {:.1} s\n",
+        sc.name,
+        summary.frames,
+        started.elapsed().as_secs_f64()
+    );
+    print_metrics(&metrics);
+    if !checks.is_empty() {
+        let ok = checks.iter().filter(|c| c.pass).count();
+        println!("\n[expect]: {ok} of {} bounds met", checks.len());
+    }
+    println!(
+        "\nfiles in {}: recording/ (depth, truth), tracks.jsonl, metrics.json, {}",
+        out.display(),
+        vts::report::FILES.join(", ")
+    );
+    Ok(())
+}
+
+fn regress(dir: &Path, config: &str, only: Option<&str>) -> anyhow::Result<()> {
+    let base = named_config(config)?;
+    let lib = evaluate::library(dir)?;
+    let lib: Vec<_> = lib
+        .into_iter()
+        .filter(|(_, s)| only.is_none_or(|o| s.name.contains(o)))
+        .collect();
+    let started = std::time::Instant::now();
+    let results: Vec<anyhow::Result<ScenarioResult>> = lib
+        .par_iter()
+        .map(|(p, s)| {
+            evaluate::evaluate(s, &base).with_context(|| format!("scenario {}", p.display()))
+        })
+        .collect();
+    println!("| scenario | metric | expected | measured | |\n|---|---|---|---|---|");
+    let (mut bounds, mut missed) = (0, 0);
+    for r in results {
+        let r = r?;
+        for c in &r.checks {
+            bounds += 1;
+            missed += (!c.pass) as usize;
+            println!(
+                "| {} | {} | {} {} | {} | {} |",
+                r.name,
+                c.key.trim_end_matches("_min").trim_end_matches("_max"),
+                if c.minimum { "≥" } else { "≤" },
+                c.bound,
+                fmt(c.measured),
+                if c.pass { "ok" } else { "MISSED" }
+            );
+        }
+    }
+    println!(
+        "\n{} scenarios, {bounds} bounds, {missed} missed, in {:.1} s",
+        lib.len(),
+        started.elapsed().as_secs_f64()
+    );
+    if missed > 0 {
+        anyhow::bail!("{missed} of {bounds} expected metrics missed");
+    }
+    Ok(())
+}
+
+fn compare(dir: &Path, a: &str, b: &str) -> anyhow::Result<()> {
+    let (ca, cb) = (named_config(a)?, named_config(b)?);
+    let lib = evaluate::library(dir)?;
+    let rows: Vec<anyhow::Result<(ScenarioResult, ScenarioResult)>> = lib
+        .par_iter()
+        .map(|(p, s)| {
+            let sim = evaluate::simulate(s).with_context(|| format!("scenario {}", p.display()))?;
+            let mut out = vec![];
+            for base in [&ca, &cb] {
+                let cfg = s.tracker_config(base)?;
+                let o = evaluate::track_frames(&sim.frames, &sim.profile, cfg)?;
+                out.push(evaluate::result_of(s, &sim, &o, &cfg));
+            }
+            let second = out.pop().context("two results")?;
+            let first = out.pop().context("two results")?;
+            Ok((first, second))
+        })
+        .collect();
+    println!("values: {a} / {b}\n");
+    println!("| scenario | recall | MOTA | tip median mm | touch F1 | jitter px | lag frames | id switches | [expect] met |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let f = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v:.2}"));
+    for r in rows {
+        let (x, y) = r?;
+        let met = |r: &ScenarioResult| {
+            format!(
+                "{}/{}",
+                r.checks.iter().filter(|c| c.pass).count(),
+                r.checks.len()
+            )
+        };
+        let (mx, my) = (&x.metrics, &y.metrics);
+        println!(
+            "| {} | {} / {} | {} / {} | {:.1} / {:.1} | {} / {} | {} / {} | {} / {} | {} / {} | {} / {} |",
+            x.name,
+            f(mx.recall),
+            f(my.recall),
+            f(mx.mota),
+            f(my.mota),
+            mx.tip_raw_mm.median,
+            my.tip_raw_mm.median,
+            f(mx.touch_f1),
+            f(my.touch_f1),
+            f(mx.jitter_px),
+            f(my.jitter_px),
+            f(mx.lag_frames),
+            f(my.lag_frames),
+            mx.id_switches,
+            my.id_switches,
+            met(&x),
+            met(&y)
+        );
+    }
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
-    match Cli::parse().command {
+    let command = Cli::parse().command.unwrap_or(Command::Run {
+        scenario: None,
+        out: PathBuf::from("vts-run"),
+        config: "default".into(),
+        threads: 0,
+        quiet: false,
+    });
+    match command {
+        Command::Run {
+            scenario,
+            out,
+            config,
+            threads,
+            quiet,
+        } => run(scenario.as_deref(), &out, &config, threads, quiet)?,
         Command::Generate {
             scenario,
             out,
             threads,
             quiet,
         } => {
-            let (text, origin) = match &scenario {
-                Some(path) => (
-                    std::fs::read_to_string(path)
-                        .with_context(|| format!("reading scenario {}", path.display()))?,
-                    path.display().to_string(),
-                ),
-                None => (DEFAULT_SCENARIO.to_string(), DEFAULT_NAME.to_string()),
-            };
-            let sc = Scenario::parse(&text, &origin)?;
+            let (sc, text, origin) = load_scenario(scenario.as_deref())?;
             let bar = progress_bar(quiet, &format!("generating {}", sc.name))?;
             let started = std::time::Instant::now();
             let summary = vts::generate::generate(&sc, &text, &out, threads, &mut |done, total| {
@@ -123,6 +432,28 @@ fn main() -> anyhow::Result<()> {
                 s.out.display()
             );
         }
+        Command::Score {
+            recording,
+            tracks,
+            config,
+            out,
+        } => {
+            let cfg = vts::track::config_for_recording(&recording, config.as_deref())?;
+            let rec = vts_camera::recording::Recording::open(&recording)?;
+            let m = rec.meta();
+            let truth = evaluate::load_truth(&recording)?;
+            let outputs = evaluate::load_tracks(&tracks)?;
+            let screen = evaluate::screen_for(&cfg, m.width, m.height, &m.intrinsics);
+            let metrics =
+                vts::score::score(&truth, &outputs, &cfg, &screen, m.fps, &Default::default());
+            print_metrics(&metrics);
+            if let Some(out) = out {
+                write_json_atomic(&out, &metrics)?;
+                println!("\nwrote {}", out.display());
+            }
+        }
+        Command::Regress { dir, config, only } => regress(&dir, &config, only.as_deref())?,
+        Command::Compare { dir, a, b } => compare(&dir, &a, &b)?,
     }
     Ok(())
 }

@@ -108,6 +108,96 @@ pub struct Scenario {
     /// Body mesh detail (1.0: about 22 000 triangles a person).
     #[serde(default = "detail")]
     pub detail: f32,
+    /// Tracker settings for this scenario (any subset of the tracker's keys; the touch
+    /// planes come from `[touch]`). Checked at parse time.
+    #[serde(default)]
+    pub tracker: Option<toml::Table>,
+    /// The metrics this scenario must meet.
+    #[serde(default)]
+    pub expect: Expect,
+}
+
+/// Bounds on a scenario's metrics (see `crate::score`); absent bounds are not checked.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expect {
+    /// Least recall (matched / scored truth hands).
+    pub recall_min: Option<f64>,
+    /// Least MOTA.
+    pub mota_min: Option<f64>,
+    /// Least IDF1.
+    pub idf1_min: Option<f64>,
+    /// Most id switches.
+    pub id_switches_max: Option<f64>,
+    /// Largest median measured-fingertip error, mm.
+    pub tip_error_median_mm_max: Option<f64>,
+    /// Largest 95th-percentile measured-fingertip error, mm.
+    pub tip_error_p95_mm_max: Option<f64>,
+    /// Least touch-down F1.
+    pub touch_f1_min: Option<f64>,
+    /// Fewest tracker touch downs.
+    pub touch_downs_min: Option<f64>,
+    /// Most tracker touch downs.
+    pub touch_downs_max: Option<f64>,
+    /// Most unmatched touch downs per minute.
+    pub false_touches_per_min_max: Option<f64>,
+    /// Largest median touch-down position error on the plane, mm.
+    pub touch_position_error_mm_max: Option<f64>,
+    /// Largest mean touch-down latency, frames.
+    pub touch_latency_frames_max: Option<f64>,
+    /// Largest jitter while still, px.
+    pub jitter_px_max: Option<f64>,
+    /// Largest lag on fast motion, frames.
+    pub lag_frames_max: Option<f64>,
+}
+
+impl Expect {
+    /// `(key, bound, is_minimum)` for every bound present, in a fixed order.
+    pub fn bounds(&self) -> Vec<(&'static str, f64, bool)> {
+        let all = [
+            ("recall_min", self.recall_min, true),
+            ("mota_min", self.mota_min, true),
+            ("idf1_min", self.idf1_min, true),
+            ("id_switches_max", self.id_switches_max, false),
+            (
+                "tip_error_median_mm_max",
+                self.tip_error_median_mm_max,
+                false,
+            ),
+            ("tip_error_p95_mm_max", self.tip_error_p95_mm_max, false),
+            ("touch_f1_min", self.touch_f1_min, true),
+            ("touch_downs_min", self.touch_downs_min, true),
+            ("touch_downs_max", self.touch_downs_max, false),
+            (
+                "false_touches_per_min_max",
+                self.false_touches_per_min_max,
+                false,
+            ),
+            (
+                "touch_position_error_mm_max",
+                self.touch_position_error_mm_max,
+                false,
+            ),
+            (
+                "touch_latency_frames_max",
+                self.touch_latency_frames_max,
+                false,
+            ),
+            ("jitter_px_max", self.jitter_px_max, false),
+            ("lag_frames_max", self.lag_frames_max, false),
+        ];
+        all.into_iter()
+            .filter_map(|(k, v, min)| v.map(|v| (k, v, min)))
+            .collect()
+    }
+}
+
+/// Only the `[tracker]` table, typed: parsed from the whole scenario text so that its errors
+/// carry the scenario's own lines and columns.
+#[derive(Deserialize)]
+struct TrackerOnly {
+    #[serde(default)]
+    tracker: Option<vts_tracker::TrackerConfig>,
 }
 
 fn detail() -> f32 {
@@ -136,6 +226,83 @@ fn find_key(text: &str, key: &str) -> (usize, usize) {
         offset += line.len();
     }
     (1, 1)
+}
+
+/// An error at the `n`-th (0-based) line that starts with `header` (a table array entry).
+fn nth_err<T>(
+    text: &str,
+    origin: &str,
+    header: &str,
+    n: usize,
+    message: String,
+) -> Result<T, HarnessError> {
+    let mut offset = 0;
+    let mut seen = 0;
+    for line in text.split_inclusive('\n') {
+        if line.trim_start().starts_with(header) {
+            if seen == n {
+                let (line, column) = line_col(text, offset);
+                return Err(HarnessError::Scenario {
+                    path: origin.into(),
+                    line,
+                    column,
+                    message,
+                });
+            }
+            seen += 1;
+        }
+        offset += line.len();
+    }
+    Err(HarnessError::Scenario {
+        path: origin.into(),
+        line: 1,
+        column: 1,
+        message,
+    })
+}
+
+/// Why a gesture's fingertip target lies beyond the arm's reach, for a person facing the
+/// camera: the shoulder at 0.818 H above the floor and half the shoulder width aside, the
+/// reach (upper arm, forearm and hand) 0.44 H, with 5 % to spare.
+fn out_of_reach(
+    person: &ActorSpec,
+    g: &vts_sim::script::Gesture,
+    camera_height_m: f32,
+) -> Option<String> {
+    use vts_sim::script::Gesture as G;
+    if person.yaw_deg.abs() > 1.0 || person.walk.is_some() {
+        return None;
+    }
+    let h = person.body.height_m;
+    let side = g.hand();
+    let sx = person.position_m[0] + side.sign() * person.body.shoulder_width_m / 2.0;
+    let shoulder = [sx, camera_height_m - 0.818 * h, person.position_m[1]];
+    let reach = 0.44 * h * 1.05;
+    let targets: Vec<[f32; 3]> = match g {
+        G::Tap { at, .. } | G::Hold { at, .. } | G::Hover { at, .. } | G::Push { at, .. } => {
+            vec![*at]
+        }
+        G::Swipe { from, to, .. } | G::Flick { from, to, .. } => vec![*from, *to],
+        G::Circle {
+            center, radius_m, ..
+        } => vec![
+            [center[0] - radius_m, center[1], center[2]],
+            [center[0] + radius_m, center[1], center[2]],
+            [center[0], center[1] - radius_m, center[2]],
+            [center[0], center[1] + radius_m, center[2]],
+        ],
+        _ => vec![],
+    };
+    targets.into_iter().find_map(|t| {
+        let d = ((t[0] - shoulder[0]).powi(2) + (t[1] - shoulder[1]).powi(2) + (t[2] - shoulder[2]).powi(2)).sqrt();
+        let name = match side {
+            vts_sim::Side::Left => "left",
+            vts_sim::Side::Right => "right",
+        };
+        (d > reach).then(|| {
+            format!("the {name} hand's target {t:?} is {d:.2} m from its shoulder; expected within the arm's reach of {reach:.2} m")
+        })
+    })
 }
 
 impl Scenario {
@@ -264,7 +431,94 @@ impl Scenario {
                 format!("detail = {}; expected 0.1 to 4", self.detail),
             );
         }
+        if let Err(e) = self.room.validate() {
+            return err("[room]", e.to_string());
+        }
+        for (i, p) in self.props.iter().enumerate() {
+            if let Err(e) = p.validate() {
+                return nth_err(text, origin, "[[props]]", i, format!("prop {}: {e}", i + 1));
+            }
+        }
+        let mut gesture_index = 0;
+        for (i, person) in self.people.iter().enumerate() {
+            let who = format!("person {}", i + 1);
+            if let Err(e) =
+                vts_sim::actor::Actor::new(person.clone(), 0.1, self.room.camera_height_m)
+            {
+                return nth_err(text, origin, "[[people]]", i, format!("{who}: {e}"));
+            }
+            for g in &person.gestures {
+                if let Err(e) = g.validate() {
+                    return nth_err(
+                        text,
+                        origin,
+                        "[[people.gestures]]",
+                        gesture_index,
+                        format!("{who}: {e}"),
+                    );
+                }
+                if let Some(msg) = out_of_reach(person, g, self.room.camera_height_m) {
+                    return nth_err(
+                        text,
+                        origin,
+                        "[[people.gestures]]",
+                        gesture_index,
+                        format!("{who}: {msg}"),
+                    );
+                }
+                gesture_index += 1;
+            }
+        }
+        let typed: TrackerOnly = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+            HarnessError::Scenario {
+                path: origin.into(),
+                line,
+                column,
+                message: format!("[tracker]: {}", e.message().trim()),
+            }
+        })?;
+        if let Some(t) = typed.tracker {
+            let cfg = crate::track::config_for_scenario(&t, self);
+            if let Err(e) = cfg.validate() {
+                let key = match &e {
+                    vts_tracker::TrackerError::Config { key, .. } => {
+                        key.rsplit('.').next().unwrap_or(key)
+                    }
+                    _ => "[tracker]",
+                };
+                return err(key, format!("[tracker]: {e}"));
+            }
+        }
+        for (key, v, _) in self.expect.bounds() {
+            if !(v.is_finite() && v >= 0.0) {
+                return err(key, format!("{key} = {v}; expected a finite bound >= 0"));
+            }
+            let fraction = key.ends_with("_min") && !key.starts_with("touch_downs");
+            if fraction && v > 1.0 {
+                return err(key, format!("{key} = {v}; expected a fraction from 0 to 1"));
+            }
+        }
         Ok(())
+    }
+
+    /// The tracker settings this scenario asks for, laid over `base`, with the scenario's
+    /// touch planes.
+    pub fn tracker_config(
+        &self,
+        base: &vts_tracker::TrackerConfig,
+    ) -> Result<vts_tracker::TrackerConfig, HarnessError> {
+        let mut cfg = *base;
+        if let Some(t) = &self.tracker {
+            let text = toml::to_string(t).map_err(|e| HarnessError::Scenario {
+                path: self.name.clone(),
+                line: 1,
+                column: 1,
+                message: format!("[tracker] does not serialise: {e}"),
+            })?;
+            cfg = crate::track::apply_settings(base, &text, &format!("{} [tracker]", self.name))?;
+        }
+        Ok(crate::track::config_for_scenario(&cfg, self))
     }
 
     /// The two touch planes (hover, touch).

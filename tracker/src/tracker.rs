@@ -5,7 +5,7 @@
 //! scratch lives in the tracker and is reused, so once the first frames have sized the
 //! buffers, processing allocates nothing (a counting-allocator test holds it to that).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use vts_camera::{DepthFrame, Intrinsics};
 
 use crate::assoc::{self, MAX};
@@ -24,7 +24,7 @@ use crate::touch::{ScreenMap, TouchState, TouchTracker};
 use crate::TrackerError;
 
 /// A hand's measurement in this frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Measured {
     /// Fingertip (the hand's point nearest the touch plane), pixels.
     pub tip_px: [f32; 2],
@@ -57,7 +57,7 @@ impl From<&Blob> for Measured {
 }
 
 /// One tracked hand in one frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HandOutput {
     /// Stable id (from 1).
     pub id: u32,
@@ -83,7 +83,7 @@ pub struct HandOutput {
 }
 
 /// What the tracker reports for one frame.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Output {
     /// The frame's sequence number.
     pub frame: u64,
@@ -107,6 +107,7 @@ struct Track {
     predicted: [f32; 2],
     last_tip_mm: [f32; 3],
     last_plane: [f32; 2],
+    last_screen: [f32; 2],
     /// This frame's measurement, an index into the blobs.
     matched: Option<usize>,
 }
@@ -369,7 +370,7 @@ impl Tracker {
         for tr in self.tracks.iter_mut().filter(|tr| tr.missed > max_missed) {
             let px = tr.filter.position();
             if let Some(kind) = tr.touch.lost() {
-                ev(kind, tr.id, tr.side, px, tr.last_plane, [f32::NAN; 2]);
+                ev(kind, tr.id, tr.side, px, tr.last_plane, tr.last_screen);
             }
             ev(
                 EventKind::Left,
@@ -377,7 +378,7 @@ impl Tracker {
                 tr.side,
                 px,
                 tr.last_plane,
-                [f32::NAN; 2],
+                tr.last_screen,
             );
         }
         self.tracks.retain(|tr| tr.missed <= max_missed);
@@ -403,6 +404,7 @@ impl Tracker {
             };
             let id = self.next_id;
             self.next_id += 1;
+            let (entered_plane, entered_screen) = self.screen.map(b.tip_mm);
             self.tracks.push(Track {
                 id,
                 side,
@@ -411,7 +413,8 @@ impl Tracker {
                 missed: 0,
                 predicted: b.tip_px,
                 last_tip_mm: b.tip_mm,
-                last_plane: [0.0; 2],
+                last_plane: entered_plane,
+                last_screen: entered_screen,
                 matched: Some(mi),
             });
             ev(
@@ -419,8 +422,8 @@ impl Tracker {
                 id,
                 side,
                 b.tip_px,
-                [0.0; 2],
-                [f32::NAN; 2],
+                entered_plane,
+                entered_screen,
             );
         }
         self.tracks.sort_unstable_by_key(|tr| tr.id);
@@ -429,6 +432,7 @@ impl Tracker {
             let pointer_mm = self.rays.point_at_mm(px[0], px[1], tr.last_tip_mm[2]);
             let (plane_mm, screen) = self.screen.map(pointer_mm);
             tr.last_plane = plane_mm;
+            tr.last_screen = screen;
             let measured = tr.matched.map(|mi| Measured::from(&blobs[mi]));
             if let Some(m) = &measured {
                 let step = tr.touch.step(&self.cfg.touch, t, m.tip_mm, px, pointer_mm);

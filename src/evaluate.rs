@@ -1,0 +1,222 @@
+//! Scenario → simulation → tracker → score, in memory, and the checks of a scenario's
+//! `[expect]` bounds; plus reading the truth and the tracks back from files.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use vts_camera::DepthFrame;
+use vts_sim::{Simulator, Truth};
+use vts_tracker::touch::ScreenMap;
+use vts_tracker::{Output, Tracker, TrackerConfig};
+
+use crate::scenario::Scenario;
+use crate::score::{score, Metrics, ScoreConfig};
+use crate::HarnessError;
+
+/// One `[expect]` bound against its measured value.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Check {
+    /// The bound's key (`recall_min`, …).
+    pub key: &'static str,
+    /// The bound.
+    pub bound: f64,
+    /// Whether it is a minimum (else a maximum).
+    pub minimum: bool,
+    /// The measured value; `None` when the metric is undefined (no touches, say).
+    pub measured: Option<f64>,
+    /// Whether the bound holds (an undefined value fails).
+    pub pass: bool,
+}
+
+/// The value an `[expect]` key bounds.
+pub fn metric_for(key: &str, m: &Metrics) -> Option<f64> {
+    match key {
+        "recall_min" => m.recall,
+        "mota_min" => m.mota,
+        "idf1_min" => m.idf1,
+        "id_switches_max" => Some(m.id_switches as f64),
+        "tip_error_median_mm_max" => (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.median),
+        "tip_error_p95_mm_max" => (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.p95),
+        "touch_f1_min" => m.touch_f1,
+        "touch_downs_min" | "touch_downs_max" => Some(m.touch_downs as f64),
+        "false_touches_per_min_max" => Some(m.false_touches_per_min),
+        "touch_position_error_mm_max" => m.touch_position_error_mm,
+        "touch_latency_frames_max" => m.touch_latency_frames,
+        "jitter_px_max" => m.jitter_px,
+        "lag_frames_max" => m.lag_frames,
+        _ => None,
+    }
+}
+
+/// Checks `metrics` against the scenario's `[expect]` bounds.
+pub fn check(sc: &Scenario, metrics: &Metrics) -> Vec<Check> {
+    sc.expect
+        .bounds()
+        .into_iter()
+        .map(|(key, bound, minimum)| {
+            let measured = metric_for(key, metrics);
+            let pass = measured.is_some_and(|v| {
+                if minimum {
+                    v >= bound - 1e-9
+                } else {
+                    v <= bound + 1e-9
+                }
+            });
+            Check {
+                key,
+                bound,
+                minimum,
+                measured,
+                pass,
+            }
+        })
+        .collect()
+}
+
+/// A simulated scenario: its frames and truth.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    /// Depth frames.
+    pub frames: Vec<DepthFrame>,
+    /// Ground truth per frame.
+    pub truth: Vec<Truth>,
+    /// The camera.
+    pub profile: vts_camera::SensorProfile,
+}
+
+/// Simulates `sc` on one thread (scenarios run in parallel instead).
+pub fn simulate(sc: &Scenario) -> Result<Simulated, HarnessError> {
+    let mut sim = Simulator::new(sc.sim_config(1)?)?;
+    let profile = sim.config().profile.clone();
+    let n = sim.frame_count();
+    let (mut frames, mut truth) = (
+        Vec::with_capacity(n as usize),
+        Vec::with_capacity(n as usize),
+    );
+    for i in 0..n {
+        let (f, t) = sim.render(i)?;
+        frames.push(f);
+        truth.push(t);
+    }
+    Ok(Simulated {
+        frames,
+        truth,
+        profile,
+    })
+}
+
+/// The tracker's outputs for `frames` under `cfg`.
+pub fn track_frames(
+    frames: &[DepthFrame],
+    profile: &vts_camera::SensorProfile,
+    cfg: TrackerConfig,
+) -> Result<Vec<Output>, HarnessError> {
+    let mut t = Tracker::new(cfg, profile.intrinsics, profile.width, profile.height)?;
+    frames.iter().map(|f| Ok(t.process(f)?.clone())).collect()
+}
+
+/// The screen map the tracker uses for `cfg` on `profile`.
+pub fn screen_for(
+    cfg: &TrackerConfig,
+    width: u32,
+    height: u32,
+    k: &vts_camera::Intrinsics,
+) -> ScreenMap {
+    ScreenMap::new(&cfg.touch, [width as f32 / k.fx, height as f32 / k.fy])
+}
+
+/// One scenario's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioResult {
+    /// The scenario's name.
+    pub name: String,
+    /// Its metrics.
+    pub metrics: Metrics,
+    /// Its `[expect]` checks.
+    pub checks: Vec<Check>,
+}
+
+impl ScenarioResult {
+    /// Whether every check passed.
+    pub fn passed(&self) -> bool {
+        self.checks.iter().all(|c| c.pass)
+    }
+}
+
+/// Scores `outputs` of `sim` under `cfg` and checks the scenario's bounds.
+pub fn result_of(
+    sc: &Scenario,
+    sim: &Simulated,
+    outputs: &[Output],
+    cfg: &TrackerConfig,
+) -> ScenarioResult {
+    let p = &sim.profile;
+    let screen = screen_for(cfg, p.width, p.height, &p.intrinsics);
+    let metrics = score(
+        &sim.truth,
+        outputs,
+        cfg,
+        &screen,
+        p.fps,
+        &ScoreConfig::default(),
+    );
+    ScenarioResult {
+        name: sc.name.clone(),
+        checks: check(sc, &metrics),
+        metrics,
+    }
+}
+
+/// Simulates, tracks (the scenario's `[tracker]` over `base`) and scores one scenario.
+pub fn evaluate(sc: &Scenario, base: &TrackerConfig) -> Result<ScenarioResult, HarnessError> {
+    let sim = simulate(sc)?;
+    let cfg = sc.tracker_config(base)?;
+    let outputs = track_frames(&sim.frames, &sim.profile, cfg)?;
+    Ok(result_of(sc, &sim, &outputs, &cfg))
+}
+
+/// The scenario files of `dir` (`*.toml`, sorted), parsed.
+pub fn library(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, HarnessError> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|source| HarnessError::Io {
+            path: dir.into(),
+            source,
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|p| Scenario::load(&p).map(|s| (p, s)))
+        .collect()
+}
+
+fn lines_of<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>, HarnessError> {
+    let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
+        path: path.into(),
+        source,
+    })?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            serde_json::from_str(l).map_err(|e| HarnessError::Scenario {
+                path: path.display().to_string(),
+                line: i + 1,
+                column: e.column(),
+                message: e.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// The truth of a recording made by `vts generate` (`truth.jsonl`).
+pub fn load_truth(recording: &Path) -> Result<Vec<Truth>, HarnessError> {
+    lines_of(&recording.join("truth.jsonl"))
+}
+
+/// Tracker outputs as `vts track` writes them.
+pub fn load_tracks(path: &Path) -> Result<Vec<Output>, HarnessError> {
+    lines_of(path)
+}

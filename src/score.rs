@@ -1,0 +1,442 @@
+//! Scoring a tracker's output against the ground truth, frame by frame.
+//!
+//! Usable on its own (from a user's tests): [`score`] takes the truth frames, the tracker's
+//! outputs for the same frames and the tracker's settings, and returns [`Metrics`].
+//!
+//! Definitions:
+//! - A truth hand is *visible* when at least `min_visible_px` of its pixels and its fingertip
+//!   are in view, and *scored* when it is also raised: its fingertip nearer than
+//!   `raised_m` behind the hover plane. The tracker's measured hands are matched to the
+//!   visible truth hands each frame by the least total 3D fingertip distance within `gate_mm`.
+//!   A match with a scored hand is a true positive; a match with a visible hand that is not
+//!   raised (a hand on its way down, say) counts neither way; an unmatched measured hand is a
+//!   false positive; an unmatched scored hand a miss.
+//! - Position errors (raw = the measured fingertip, filtered = the pointer) over true
+//!   positives, in mm (3D) and px: RMSE, median, 95th percentile.
+//! - MOTA = 1 − (misses + false positives + id switches) / scored hands; MOTP = mean 3D
+//!   distance of the true positives (mm); an id switch is a true positive whose track id
+//!   differs from the last one matched to the same truth hand; IDF1 = 2·IDTP divided by the
+//!   scored hands plus the matched-or-false measured hands, with IDTP from the best
+//!   one-to-one map of truth hands to track ids.
+//! - Touch downs in the truth: a fingertip's signed distance to the touch plane going from
+//!   ≥ 0 to < 0. Tracker touch downs are matched to them in time order within
+//!   ±`touch_window` frames; precision, recall, F1, mean latency (tracker − truth, frames),
+//!   unmatched tracker downs per minute, and the median distance on the touch plane between
+//!   the event's position and the truth fingertip at its crossing (mm, screen axes).
+//! - Jitter: RMS frame-to-frame motion of the pointer (px) while the truth fingertip moves
+//!   less than `still_mm` between frames (same truth hand, same track, both frames matched).
+//! - Lag: the shift `s` (frames, refined below a frame by a parabola through the best three)
+//!   that minimises the mean squared distance between the pointer at frame `t` and the
+//!   truth at `t − s`, over frames where the truth moves faster than `fast_mps`.
+
+use serde::{Deserialize, Serialize};
+use vts_sim::{Side as TruthSide, Truth};
+use vts_tracker::assoc::{assign, MAX};
+use vts_tracker::touch::ScreenMap;
+use vts_tracker::{EventKind, Output, TrackerConfig};
+
+/// Scoring settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScoreConfig {
+    /// Largest 3D fingertip distance of a match, mm.
+    pub gate_mm: f32,
+    /// Pixels of a hand needed for it to count as visible.
+    pub min_visible_px: u32,
+    /// A hand is scored while its fingertip is nearer than this behind the hover plane, m.
+    pub raised_m: f32,
+    /// Touch downs match within this many frames.
+    pub touch_window: u64,
+    /// The truth is still while its fingertip moves less than this per frame, mm.
+    pub still_mm: f32,
+    /// The truth is fast above this speed, m/s.
+    pub fast_mps: f32,
+    /// Largest lag searched, frames.
+    pub max_lag_frames: usize,
+}
+
+impl Default for ScoreConfig {
+    fn default() -> Self {
+        Self {
+            gate_mm: 60.0,
+            min_visible_px: 30,
+            raised_m: 0.25,
+            touch_window: 2,
+            still_mm: 1.0,
+            fast_mps: 0.5,
+            max_lag_frames: 8,
+        }
+    }
+}
+
+/// RMSE, median and 95th percentile of a set of errors.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ErrorStats {
+    /// Samples.
+    pub n: usize,
+    /// Root mean square.
+    pub rmse: f64,
+    /// Median.
+    pub median: f64,
+    /// 95th percentile (nearest rank).
+    pub p95: f64,
+}
+
+impl ErrorStats {
+    /// The statistics of `v` (reordered); all zero for no samples.
+    pub fn of(v: &mut [f64]) -> Self {
+        if v.is_empty() {
+            return Self::default();
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let rank = |q: f64| v[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
+        Self {
+            n,
+            rmse: (v.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt(),
+            median: rank(0.5),
+            p95: rank(0.95),
+        }
+    }
+}
+
+/// Everything [`score`] measures.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Frames scored.
+    pub frames: usize,
+    /// Scored truth hands over all frames.
+    pub truth_hands: usize,
+    /// True positives.
+    pub matched: usize,
+    /// Misses.
+    pub misses: usize,
+    /// False positives.
+    pub false_positives: usize,
+    /// Id switches.
+    pub id_switches: usize,
+    /// matched / truth hands.
+    pub recall: Option<f64>,
+    /// matched / (matched + false positives).
+    pub precision: Option<f64>,
+    /// Multiple-object tracking accuracy.
+    pub mota: Option<f64>,
+    /// Multiple-object tracking precision, mm.
+    pub motp_mm: Option<f64>,
+    /// Identity F1.
+    pub idf1: Option<f64>,
+    /// Measured fingertip error, mm (3D).
+    pub tip_raw_mm: ErrorStats,
+    /// Measured fingertip error, px.
+    pub tip_raw_px: ErrorStats,
+    /// Pointer (filtered fingertip) error, mm (3D).
+    pub tip_filtered_mm: ErrorStats,
+    /// Pointer error, px.
+    pub tip_filtered_px: ErrorStats,
+    /// Touch downs in the truth.
+    pub truth_touch_downs: usize,
+    /// Touch downs the tracker reported.
+    pub touch_downs: usize,
+    /// Tracker touch downs matched to the truth's.
+    pub touch_matched: usize,
+    /// Touch-down precision.
+    pub touch_precision: Option<f64>,
+    /// Touch-down recall.
+    pub touch_recall: Option<f64>,
+    /// Touch-down F1.
+    pub touch_f1: Option<f64>,
+    /// Mean touch-down latency, frames (positive: the tracker is late).
+    pub touch_latency_frames: Option<f64>,
+    /// Unmatched tracker touch downs per minute.
+    pub false_touches_per_min: f64,
+    /// Median distance on the touch plane between a matched touch down and the truth, mm.
+    pub touch_position_error_mm: Option<f64>,
+    /// RMS pointer motion while the truth is still, px.
+    pub jitter_px: Option<f64>,
+    /// Frame pairs the jitter is over.
+    pub jitter_samples: usize,
+    /// Lag of the pointer behind fast truth motion, frames.
+    pub lag_frames: Option<f64>,
+    /// Fast frames the lag is over.
+    pub lag_samples: usize,
+}
+
+fn ratio(a: usize, b: usize) -> Option<f64> {
+    (b > 0).then(|| a as f64 / b as f64)
+}
+
+fn side_index(s: TruthSide) -> usize {
+    match s {
+        TruthSide::Left => 0,
+        TruthSide::Right => 1,
+    }
+}
+
+fn dist3(a: [f32; 3], b: [f32; 3]) -> f64 {
+    (0..3)
+        .map(|k| (a[k] as f64 - b[k] as f64).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+fn dist2(a: [f32; 2], b: [f32; 2]) -> f64 {
+    ((a[0] - b[0]) as f64).hypot((a[1] - b[1]) as f64)
+}
+
+fn mm(p: [f32; 3]) -> [f32; 3] {
+    p.map(|v| v * 1000.0)
+}
+
+/// One truth hand's matched sample in one frame.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    frame: usize,
+    track: u32,
+    truth_mm: [f32; 3],
+    truth_px: [f32; 2],
+    pointer_px: [f32; 2],
+}
+
+/// Scores `outputs` against `truth` (the same frames, in order) at `fps` frames a second,
+/// with the tracker settings `tracker` (for the planes and the screen) and `screen`.
+pub fn score(
+    truth: &[Truth],
+    outputs: &[Output],
+    tracker: &TrackerConfig,
+    screen: &ScreenMap,
+    fps: f32,
+    cfg: &ScoreConfig,
+) -> Metrics {
+    let mut m = Metrics {
+        frames: truth.len().min(outputs.len()),
+        ..Metrics::default()
+    };
+    let (mut raw_mm, mut raw_px, mut fil_mm, mut fil_px) = (vec![], vec![], vec![], vec![]);
+    let mut last_id: [Option<u32>; 2] = [None; 2];
+    let mut id_pairs: Vec<((usize, u32), usize)> = vec![];
+    let mut samples: [Vec<Sample>; 2] = [vec![], vec![]];
+    let mut hyps = 0usize;
+    let hover = tracker.touch.hover;
+    for (fi, (t, o)) in truth.iter().zip(outputs).enumerate() {
+        let visible: Vec<_> = t
+            .hands
+            .iter()
+            .filter(|h| {
+                h.visible_pixels >= cfg.min_visible_px
+                    && h.fingertip_visible
+                    && h.fingertip_px.is_some()
+            })
+            .collect();
+        let measured: Vec<_> = o
+            .hands
+            .iter()
+            .filter_map(|h| h.measured.map(|x| (h, x)))
+            .take(MAX)
+            .collect();
+        let mut cost = [[None; MAX]; MAX];
+        for (ti, th) in visible.iter().take(MAX).enumerate() {
+            for (mi, (_, meas)) in measured.iter().enumerate() {
+                let d = dist3(meas.tip_mm, mm(th.fingertip_m));
+                if d <= cfg.gate_mm as f64 {
+                    cost[ti][mi] = Some(d as f32);
+                }
+            }
+        }
+        let a = assign(&cost, visible.len().min(MAX), measured.len());
+        let mut taken = vec![false; measured.len()];
+        for (ti, th) in visible.iter().take(MAX).enumerate() {
+            let scored = hover.signed_distance(mm(th.fingertip_m)) < cfg.raised_m * 1000.0;
+            match a[ti] {
+                Some(mi) => {
+                    taken[mi] = true;
+                    if !scored {
+                        continue;
+                    }
+                    m.truth_hands += 1;
+                    m.matched += 1;
+                    hyps += 1;
+                    let (h, meas) = measured[mi];
+                    let tpx = th.fingertip_px.unwrap_or([0.0; 2]);
+                    raw_mm.push(dist3(meas.tip_mm, mm(th.fingertip_m)));
+                    raw_px.push(dist2(meas.tip_px, tpx));
+                    fil_mm.push(dist3(h.filtered_mm, mm(th.fingertip_m)));
+                    fil_px.push(dist2(h.filtered_px, tpx));
+                    let s = side_index(th.side);
+                    if let Some(prev) = last_id[s] {
+                        if prev != h.id {
+                            m.id_switches += 1;
+                        }
+                    }
+                    last_id[s] = Some(h.id);
+                    match id_pairs.iter_mut().find(|(k, _)| *k == (s, h.id)) {
+                        Some((_, n)) => *n += 1,
+                        None => id_pairs.push(((s, h.id), 1)),
+                    }
+                    samples[s].push(Sample {
+                        frame: fi,
+                        track: h.id,
+                        truth_mm: mm(th.fingertip_m),
+                        truth_px: tpx,
+                        pointer_px: h.filtered_px,
+                    });
+                }
+                None => {
+                    if scored {
+                        m.truth_hands += 1;
+                        m.misses += 1;
+                    }
+                }
+            }
+        }
+        let fp = taken.iter().filter(|&&t| !t).count();
+        m.false_positives += fp;
+        hyps += fp;
+    }
+    m.recall = ratio(m.matched, m.truth_hands);
+    m.precision = ratio(m.matched, m.matched + m.false_positives);
+    if m.truth_hands > 0 {
+        m.mota = Some(
+            1.0 - (m.misses + m.false_positives + m.id_switches) as f64 / m.truth_hands as f64,
+        );
+    }
+    m.motp_mm = (!raw_mm.is_empty()).then(|| raw_mm.iter().sum::<f64>() / raw_mm.len() as f64);
+    // IDF1: the best one-to-one map of the two truth hands to track ids.
+    let mut idtp = 0;
+    for &((s0, id0), n0) in &id_pairs {
+        idtp = idtp.max(n0);
+        for &((s1, id1), n1) in &id_pairs {
+            if s0 != s1 && id0 != id1 {
+                idtp = idtp.max(n0 + n1);
+            }
+        }
+    }
+    if m.truth_hands + hyps > 0 {
+        m.idf1 = Some(2.0 * idtp as f64 / (m.truth_hands + hyps) as f64);
+    }
+    m.tip_raw_mm = ErrorStats::of(&mut raw_mm);
+    m.tip_raw_px = ErrorStats::of(&mut raw_px);
+    m.tip_filtered_mm = ErrorStats::of(&mut fil_mm);
+    m.tip_filtered_px = ErrorStats::of(&mut fil_px);
+    touch_metrics(&mut m, truth, outputs, screen, fps, cfg);
+    jitter_and_lag(&mut m, &samples, fps, cfg);
+    m
+}
+
+fn touch_metrics(
+    m: &mut Metrics,
+    truth: &[Truth],
+    outputs: &[Output],
+    screen: &ScreenMap,
+    fps: f32,
+    cfg: &ScoreConfig,
+) {
+    // Truth downs: (frame, the fingertip on the plane).
+    let mut downs = vec![];
+    let mut prev: [Option<f32>; 2] = [None; 2];
+    for (fi, t) in truth.iter().enumerate() {
+        for h in &t.hands {
+            let s = side_index(h.side);
+            let Some(&d) = h.plane_distance_m.get(1) else {
+                continue;
+            };
+            if prev[s].is_some_and(|p| p >= 0.0) && d < 0.0 {
+                downs.push((fi as u64, screen.map(mm(h.fingertip_m)).0));
+            }
+            prev[s] = Some(d);
+        }
+    }
+    let events: Vec<_> = outputs
+        .iter()
+        .flat_map(|o| o.events.iter().filter(|e| e.kind == EventKind::TouchDown))
+        .collect();
+    let first = outputs.first().map_or(0, |o| o.frame);
+    let mut used = vec![false; events.len()];
+    let (mut latency, mut pos_err) = (vec![], vec![]);
+    for (tf, tp) in &downs {
+        let hit = events.iter().enumerate().find(|(k, e)| {
+            !used[*k] && (e.frame.saturating_sub(first)).abs_diff(*tf) <= cfg.touch_window
+        });
+        if let Some((k, e)) = hit {
+            used[k] = true;
+            latency.push(e.frame.saturating_sub(first) as f64 - *tf as f64);
+            pos_err.push(dist2(e.plane_mm, *tp));
+        }
+    }
+    m.truth_touch_downs = downs.len();
+    m.touch_downs = events.len();
+    m.touch_matched = latency.len();
+    m.touch_precision = ratio(m.touch_matched, m.touch_downs);
+    m.touch_recall = ratio(m.touch_matched, m.truth_touch_downs);
+    m.touch_f1 = match (m.touch_precision, m.touch_recall) {
+        (Some(p), Some(r)) if p + r > 0.0 => Some(2.0 * p * r / (p + r)),
+        (Some(_), Some(_)) => Some(0.0),
+        _ => None,
+    };
+    m.touch_latency_frames =
+        (!latency.is_empty()).then(|| latency.iter().sum::<f64>() / latency.len() as f64);
+    let minutes = m.frames as f64 / fps.max(1e-3) as f64 / 60.0;
+    m.false_touches_per_min = if minutes > 0.0 {
+        (m.touch_downs - m.touch_matched) as f64 / minutes
+    } else {
+        0.0
+    };
+    m.touch_position_error_mm = (!pos_err.is_empty()).then(|| ErrorStats::of(&mut pos_err).median);
+}
+
+fn jitter_and_lag(m: &mut Metrics, samples: &[Vec<Sample>; 2], fps: f32, cfg: &ScoreConfig) {
+    let (mut jit, mut jn) = (0.0f64, 0usize);
+    let mut fast: Vec<(usize, usize)> = vec![]; // (side, index into samples)
+    for (s, v) in samples.iter().enumerate() {
+        for k in 1..v.len() {
+            let (a, b) = (&v[k - 1], &v[k]);
+            if b.frame != a.frame + 1 {
+                continue;
+            }
+            let moved = dist3(a.truth_mm, b.truth_mm);
+            if moved < cfg.still_mm as f64 && a.track == b.track {
+                jit += dist2(a.pointer_px, b.pointer_px).powi(2);
+                jn += 1;
+            }
+            if moved / 1000.0 * fps as f64 > cfg.fast_mps as f64 {
+                fast.push((s, k));
+            }
+        }
+    }
+    m.jitter_samples = jn;
+    m.jitter_px = (jn > 0).then(|| (jit / jn as f64).sqrt());
+    m.lag_samples = fast.len();
+    if fast.is_empty() {
+        return;
+    }
+    // Mean squared distance between the pointer at t and the truth at t − shift.
+    let cost = |shift: usize| -> Option<f64> {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for &(s, k) in &fast {
+            let v = &samples[s];
+            let target = v[k].frame.checked_sub(shift)?;
+            if let Some(past) = v[..=k].iter().rev().find(|x| x.frame == target) {
+                sum += dist2(v[k].pointer_px, past.truth_px).powi(2);
+                n += 1;
+            }
+        }
+        (n > 0).then(|| sum / n as f64)
+    };
+    let costs: Vec<Option<f64>> = (0..=cfg.max_lag_frames).map(cost).collect();
+    let Some((best, &Some(cb))) = costs
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.is_some())
+        .min_by(|a, b| a.1.unwrap_or(f64::MAX).total_cmp(&b.1.unwrap_or(f64::MAX)))
+    else {
+        return;
+    };
+    let mut lag = best as f64;
+    if let (Some(Some(cl)), Some(Some(cr))) = (costs.get(best.wrapping_sub(1)), costs.get(best + 1))
+    {
+        let denom = cl - 2.0 * cb + cr;
+        if denom > 0.0 {
+            lag += (0.5 * (cl - cr) / denom).clamp(-0.5, 0.5);
+        }
+    }
+    m.lag_frames = Some(lag.max(0.0));
+}
