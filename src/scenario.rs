@@ -442,11 +442,6 @@ impl Scenario {
         let mut gesture_index = 0;
         for (i, person) in self.people.iter().enumerate() {
             let who = format!("person {}", i + 1);
-            if let Err(e) =
-                vts_sim::actor::Actor::new(person.clone(), 0.1, self.room.camera_height_m)
-            {
-                return nth_err(text, origin, "[[people]]", i, format!("{who}: {e}"));
-            }
             for g in &person.gestures {
                 if let Err(e) = g.validate() {
                     return nth_err(
@@ -467,6 +462,11 @@ impl Scenario {
                     );
                 }
                 gesture_index += 1;
+            }
+            if let Err(e) =
+                vts_sim::actor::Actor::new(person.clone(), 0.1, self.room.camera_height_m)
+            {
+                return nth_err(text, origin, "[[people]]", i, format!("{who}: {e}"));
             }
         }
         let typed: TrackerOnly = toml::from_str(text).map_err(|e| {
@@ -603,7 +603,22 @@ mod tests {
             (&BASE.replace("[sensor]\n", "[sensor]\nrays_per_pixel_axis = 9\n"), &["bad.toml:4:1", "1 to 4"]),
             (&BASE.replace("name = \"x\"\n", ""), &["bad.toml:", "name"]),
             (&BASE.replace("[sensor]\n", "[sensor]\nmodel = \"exact\"\n"), &["bad.toml:4:", "exact", "physical", "ideal"]),
+            (&BASE.replace("[sensor]\n", "[sensor]\nfps = 0.0\n"), &["bad.toml:4:1", "fps = 0", "more than 0"]),
+            (&format!("detail = 9.0\n{BASE}"), &["bad.toml:1:1", "detail = 9", "0.1 to 4"]),
+            (&format!("{BASE}[expect]\nrecal_min = 0.5\n"), &["bad.toml:9:1", "recal_min", "recall_min"]),
+            (&format!("{BASE}[expect]\nrecall_min = 1.5\n"), &["bad.toml:9:1", "recall_min = 1.5", "fraction"]),
+            (&format!("{BASE}[expect]\njitter_px_max = -1.0\n"), &["bad.toml:9:1", "jitter_px_max", ">= 0"]),
+            (&format!("{BASE}[expect]\nmota_min = \"high\"\n"), &["bad.toml:9:12", "expected f64"]),
+            (&format!("{BASE}[tracker]\nmax_hand = 2\n"), &["bad.toml:9:1", "[tracker]", "max_hand"]),
+            (&format!("{BASE}[tracker]\nmax_hands = 0\n"), &["bad.toml:9:1", "max_hands", "1 to 8"]),
+            (&format!("{BASE}[tracker.touch]\nhysteresis_mm = \"wide\"\n"), &["bad.toml:9:", "[tracker]", "expected f32"]),
+            (&format!("{BASE}[[people]]\nposition_m = [0.0, 0.1]\n"), &["bad.toml:8:1", "person 1", "z > 0.2"]),
+            (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.4]\n[[people.gestures]]\nkind = \"tap\"\nhand = \"right\"\nat = [0.0, 0.0, 0.9]\nstart_s = -1.0\n"), &["bad.toml:10:1", "start_s", ">= 0"]),
+            (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.4]\n[[people.gestures]]\nkind = \"tap\"\nhand = \"right\"\nat = [0.9, 0.0, 0.6]\nstart_s = 0.5\n"), &["bad.toml:10:1", "right hand's target", "reach"]),
+            (&format!("{BASE}[room]\ncamera_height_m = 7.0\n"), &["bad.toml:", "camera_height_m"]),
+            (&BASE.replace("hover_m = 1.0\ntouch_m = 0.9\n", "[[touch.planes]]\nnormal = [0.0, 0.0, 1.0]\noffset_m = 1.0\n"), &["bad.toml:", "1 touch planes", "two"]),
         ];
+        assert!(cases.len() >= 20, "{} kinds of bad scenario", cases.len());
         for (text, needles) in cases {
             let msg = error_of(text);
             for n in *needles {

@@ -9,8 +9,9 @@
 //!   `raised_m` behind the hover plane. The tracker's measured hands are matched to the
 //!   visible truth hands each frame by the least total 3D fingertip distance within `gate_mm`.
 //!   A match with a scored hand is a true positive; a match with a visible hand that is not
-//!   raised (a hand on its way down, say) counts neither way; an unmatched measured hand is a
-//!   false positive; an unmatched scored hand a miss.
+//!   raised (a hand at rest, say) counts neither way, and so does an unmatched measured hand
+//!   within 2.5 gates of such a hand's fingertip or palm; any other unmatched measured hand
+//!   is a false positive; an unmatched scored hand a miss.
 //! - Position errors (raw = the measured fingertip, filtered = the pointer) over true
 //!   positives, in mm (3D) and px: RMSE, median, 95th percentile.
 //! - MOTA = 1 − (misses + false positives + id switches) / scored hands; MOTP = mean 3D
@@ -288,7 +289,21 @@ pub fn score(
                 }
             }
         }
-        let fp = taken.iter().filter(|&&t| !t).count();
+        // A measured hand near a visible hand that is not raised (a hand at rest, or one on
+        // its way up) is that hand, not a false positive, though it is not scored either.
+        let near_unscored = |p: [f32; 3]| {
+            visible.iter().any(|th| {
+                hover.signed_distance(mm(th.fingertip_m)) >= cfg.raised_m * 1000.0
+                    && [th.fingertip_m, th.palm_m]
+                        .iter()
+                        .any(|q| dist3(p, mm(*q)) <= 2.5 * cfg.gate_mm as f64)
+            })
+        };
+        let fp = measured
+            .iter()
+            .zip(&taken)
+            .filter(|((_, meas), &t)| !t && !near_unscored(meas.tip_mm))
+            .count();
         m.false_positives += fp;
         hyps += fp;
     }
@@ -413,7 +428,9 @@ fn jitter_and_lag(m: &mut Metrics, samples: &[Vec<Sample>; 2], fps: f32, cfg: &S
         let (mut sum, mut n) = (0.0, 0usize);
         for &(s, k) in &fast {
             let v = &samples[s];
-            let target = v[k].frame.checked_sub(shift)?;
+            let Some(target) = v[k].frame.checked_sub(shift) else {
+                continue;
+            };
             if let Some(past) = v[..=k].iter().rev().find(|x| x.frame == target) {
                 sum += dist2(v[k].pointer_px, past.truth_px).powi(2);
                 n += 1;
