@@ -2,12 +2,16 @@
 //!
 //! Joins the virtual camera ([`vts_sim`]) and the tracker ([`vts_tracker`]) through the
 //! frame contract ([`vts_camera`]): [scenarios](scenario) in TOML, [generation](generate)
-//! of recordings with their ground truth, and [tracking](track) of recordings. The `vts` binary is the command line over these.
+//! of recordings with their ground truth, [tracking](track) of recordings,
+//! [scoring](score) against the truth, [evaluation](evaluate) of the scenario library
+//! against its expected metrics, [reports](report) (plots, overlay GIF), and the main job,
+//! [`run`](run::run). The `vts` binary is the command line over these.
 #![deny(missing_docs)]
 
 pub mod evaluate;
 pub mod generate;
 pub mod report;
+pub mod run;
 pub mod scenario;
 pub mod score;
 pub mod track;

@@ -215,59 +215,40 @@ fn run(
     quiet: bool,
 ) -> anyhow::Result<()> {
     let (sc, text, origin) = load_scenario(scenario)?;
-    let cfg = sc.tracker_config(&named_config(config)?)?;
-    let name = out
-        .file_name()
-        .map_or("vts-run".into(), |n| n.to_string_lossy().into_owned());
-    let staging = out.with_file_name(format!(".{name}.partial"));
-    if staging.exists() {
-        std::fs::remove_dir_all(&staging)
-            .with_context(|| format!("clearing {}", staging.display()))?;
-    }
-    std::fs::create_dir_all(&staging).with_context(|| format!("creating {}", staging.display()))?;
+    let base = named_config(config)?;
+    let bar = progress_bar(quiet, &format!("running {}", sc.name))?;
     let started = std::time::Instant::now();
-    let bar = progress_bar(quiet, &format!("simulating {}", sc.name))?;
-    let rec = staging.join("recording");
-    let summary = vts::generate::generate(&sc, &text, &rec, threads, &mut |d, t| {
+    let r = vts::run::run(&sc, &text, out, &base, threads, &mut |stage, d, t| {
+        bar.set_message(format!("{stage} {}", sc.name));
         bar.set_length(t);
         bar.set_position(d);
     })
-    .with_context(|| format!("simulating {origin}"))?;
-    bar.set_message(format!("tracking {}", sc.name));
-    let tracks = staging.join("tracks.jsonl");
-    vts::track::track_recording(&rec, cfg, &tracks, &mut |d, t| {
-        bar.set_length(t);
-        bar.set_position(d);
-    })?;
+    .with_context(|| format!("running {origin} into {}", out.display()))?;
     bar.finish_and_clear();
-    let truth = evaluate::load_truth(&rec)?;
-    let outputs = evaluate::load_tracks(&tracks)?;
-    let p = sc.profile()?;
-    let screen = evaluate::screen_for(&cfg, p.width, p.height, &p.intrinsics);
-    let metrics = vts::score::score(&truth, &outputs, &cfg, &screen, p.fps, &Default::default());
-    let checks = evaluate::check(&sc, &metrics);
-    write_json_atomic(
-        &staging.join("metrics.json"),
-        &serde_json::json!({ "scenario": sc.name, "metrics": metrics, "checks": checks }),
-    )?;
-    vts::report::write_plots(&staging, &truth, &outputs, &sc)?;
-    vts_camera::recording::replace_dir(&staging, out)?;
     println!(
         "`{}`: {} frames simulated, tracked and scored in {:.1} s\n",
         sc.name,
-        summary.frames,
+        r.frames,
         started.elapsed().as_secs_f64()
     );
-    print_metrics(&metrics);
-    if !checks.is_empty() {
-        let ok = checks.iter().filter(|c| c.pass).count();
-        println!("\n[expect]: {ok} of {} bounds met", checks.len());
+    print_metrics(&r.metrics);
+    if !r.checks.is_empty() {
+        let ok = r.checks.iter().filter(|c| c.pass).count();
+        println!("\n[expect]: {ok} of {} bounds met", r.checks.len());
     }
+    let names: Vec<String> = r
+        .files
+        .iter()
+        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .collect();
     println!(
-        "\nfiles in {}: recording/ (depth, truth), tracks.jsonl, metrics.json, {}",
+        "\nfiles in {}: recording/ (depth frames, truth), tracks.jsonl, metrics.json, {}",
         out.display(),
-        vts::report::FILES.join(", ")
+        names.join(", ")
     );
+    if let Some(note) = r.note {
+        println!("{note}");
+    }
     Ok(())
 }
 

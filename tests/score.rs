@@ -48,6 +48,7 @@ fn hand(id: u32, tip_mm: [f32; 3], px: [f32; 2], pointer_px: [f32; 2]) -> HandOu
             orientation_rad: 0.0,
         }),
         missed: 0,
+        predicted_px: pointer_px,
         filtered_px: pointer_px,
         filtered_mm: tip_mm,
         plane_distance_mm: [tip_mm[2] - 1050.0, tip_mm[2] - 950.0],

@@ -69,6 +69,8 @@ pub struct HandOutput {
     pub measured: Option<Measured>,
     /// Frames since the last measurement (0: measured now).
     pub missed: u32,
+    /// The filter's prediction for this frame before its measurement, pixels.
+    pub predicted_px: [f32; 2],
     /// The filtered fingertip (the pointer), pixels.
     pub filtered_px: [f32; 2],
     /// The pointer back-projected at the last measured fingertip depth, camera frame, mm.
@@ -465,6 +467,7 @@ impl Tracker {
                 state: tr.touch.state(),
                 measured,
                 missed: tr.missed,
+                predicted_px: tr.predicted,
                 filtered_px: px,
                 filtered_mm: pointer_mm,
                 plane_distance_mm: [

@@ -1,0 +1,114 @@
+//! `vts run`: the main job. Simulate a scenario, track it, score the tracker against the
+//! truth, and write everything into one folder:
+//!
+//! ```text
+//! OUT/
+//!   recording/        what `vts generate` writes (depth frames, truth, labels, …)
+//!   tracks.jsonl      what `vts track` writes
+//!   metrics.json      the metrics (see `crate::score`) and the scenario's [expect] checks
+//!   trajectories.png, error.png, touch.png, overlay.gif   (see `crate::report`)
+//! ```
+//!
+//! The folder is built under a hidden name beside `OUT` and renamed into place when
+//! complete; an older `OUT` is replaced only then.
+
+use std::path::{Path, PathBuf};
+
+use vts_tracker::TrackerConfig;
+
+use crate::evaluate::{self, Check};
+use crate::scenario::Scenario;
+use crate::score::{score, Metrics, ScoreConfig};
+use crate::HarnessError;
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// Frames.
+    pub frames: u64,
+    /// The metrics.
+    pub metrics: Metrics,
+    /// The `[expect]` checks.
+    pub checks: Vec<Check>,
+    /// Report files written (plots, GIF).
+    pub files: Vec<PathBuf>,
+    /// Why plots were skipped, if they were.
+    pub note: Option<String>,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HarnessError + '_ {
+    move |source| HarnessError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Runs `sc` (its text `text`) into `out` with the scenario's tracker settings over `base`;
+/// `progress(stage, done, total)` reports the simulation and the tracking.
+pub fn run(
+    sc: &Scenario,
+    text: &str,
+    out: &Path,
+    base: &TrackerConfig,
+    threads: usize,
+    progress: &mut dyn FnMut(&str, u64, u64),
+) -> Result<RunSummary, HarnessError> {
+    let cfg = sc.tracker_config(base)?;
+    let name = out
+        .file_name()
+        .map_or("vts-run".into(), |n| n.to_string_lossy().into_owned());
+    let staging = out.with_file_name(format!(".{name}.partial"));
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging).map_err(io(&staging))?;
+    }
+    std::fs::create_dir_all(&staging).map_err(io(&staging))?;
+    let rec = staging.join("recording");
+    let summary = crate::generate::generate(sc, text, &rec, threads, &mut |d, t| {
+        progress("simulating", d, t)
+    })?;
+    let tracks = staging.join("tracks.jsonl");
+    crate::track::track_recording(&rec, cfg, &tracks, &mut |d, t| progress("tracking", d, t))?;
+    // Scored from the files, as a user's own pipeline would.
+    let truth = evaluate::load_truth(&rec)?;
+    let outputs = evaluate::load_tracks(&tracks)?;
+    let p = sc.profile()?;
+    let screen = evaluate::screen_for(&cfg, p.width, p.height, &p.intrinsics);
+    let metrics = score(
+        &truth,
+        &outputs,
+        &cfg,
+        &screen,
+        p.fps,
+        &ScoreConfig::default(),
+    );
+    let checks = evaluate::check(sc, &metrics);
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "scenario": sc.name,
+        "metrics": metrics,
+        "checks": checks,
+    }))
+    .map_err(|e| HarnessError::Io {
+        path: staging.join("metrics.json"),
+        source: std::io::Error::other(e),
+    })?;
+    let metrics_path = staging.join("metrics.json");
+    std::fs::write(&metrics_path, json).map_err(io(&metrics_path))?;
+    let window = (
+        p.min_range_m,
+        (cfg.key_window_mm().1 / 1000.0).min(p.max_range_m),
+    );
+    let (files, note) =
+        crate::report::write_report(&staging, &rec, &truth, &outputs, p.fps, window)?;
+    vts_camera::recording::replace_dir(&staging, out)?;
+    let files = files
+        .iter()
+        .filter_map(|f| f.file_name().map(|n| out.join(n)))
+        .collect();
+    Ok(RunSummary {
+        frames: summary.frames,
+        metrics,
+        checks,
+        files,
+        note,
+    })
+}

@@ -1,0 +1,67 @@
+//! `vts run`, the main job, end to end: every file it promises, readable, and the folder
+//! replaced only when complete.
+
+use image::AnimationDecoder;
+use vts::scenario::{Scenario, DEFAULT_SCENARIO};
+use vts_tracker::TrackerConfig;
+
+#[test]
+fn the_main_job_writes_the_recording_tracks_metrics_plots_and_gif() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.5");
+    let sc = Scenario::parse(&text, "short default").expect("scenario");
+    let out = tmp.path().join("run");
+    std::fs::create_dir_all(&out).expect("old folder");
+    std::fs::write(out.join("stale.txt"), "old").expect("old file");
+    let r = vts::run::run(
+        &sc,
+        &text,
+        &out,
+        &TrackerConfig::default(),
+        0,
+        &mut |_, _, _| {},
+    )
+    .expect("run");
+    assert_eq!(r.frames, 45);
+    assert!(
+        !out.join("stale.txt").exists(),
+        "the old folder is replaced whole"
+    );
+    for f in [
+        "recording/vts-recording.json",
+        "recording/truth.jsonl",
+        "tracks.jsonl",
+        "metrics.json",
+        "overlay.gif",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).expect("read"))
+            .expect("json");
+    assert_eq!(m["scenario"], "default");
+    assert!(
+        m["metrics"]["recall"].as_f64().is_some_and(|r| r > 0.8),
+        "{}",
+        m["metrics"]
+    );
+    let gif = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(out.join("overlay.gif")).expect("gif"),
+    ))
+    .expect("decodes");
+    assert_eq!(gif.into_frames().count(), 45);
+    match r.note {
+        Some(note) => eprintln!("SKIPPED plots: {note}"),
+        None => {
+            for f in ["trajectories.png", "error.png", "touch.png"] {
+                let img = image::open(out.join(f)).expect("png decodes");
+                assert!(img.width() >= 800, "{f}");
+            }
+        }
+    }
+    let names: Vec<String> = std::fs::read_dir(tmp.path())
+        .expect("ls")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["run"], "no staging folder left behind");
+}
