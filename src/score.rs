@@ -26,9 +26,9 @@
 //!   the event's position and the truth fingertip at its crossing (mm, screen axes).
 //! - Jitter: RMS frame-to-frame motion of the pointer (px) while the truth fingertip moves
 //!   less than `still_mm` between frames (same truth hand, same track, both frames matched).
-//! - Lag: the shift `s` (frames, refined below a frame by a parabola through the best three)
-//!   that minimises the mean squared distance between the pointer at frame `t` and the
-//!   truth at `t − s`, over frames where the truth moves faster than `fast_mps`.
+//! - Lag: the shift `s` (frames, searched in steps of 0.05, the truth interpolated linearly
+//!   between frames) that minimises the mean squared distance between the pointer at frame
+//!   `t` and the truth at `t − s`, over frames where the truth moves faster than `fast_mps`.
 
 use serde::{Deserialize, Serialize};
 use vts_sim::{Side as TruthSide, Truth};
@@ -423,37 +423,39 @@ fn jitter_and_lag(m: &mut Metrics, samples: &[Vec<Sample>; 2], fps: f32, cfg: &S
     if fast.is_empty() {
         return;
     }
-    // Mean squared distance between the pointer at t and the truth at t − shift.
-    let cost = |shift: usize| -> Option<f64> {
+    // Mean squared distance between the pointer at t and the truth at t − shift, the truth
+    // interpolated linearly between frames; searched in steps of 0.05 frame.
+    let truth_at = |v: &[Sample], k: usize, back: usize| -> Option<[f32; 2]> {
+        let target = v[k].frame.checked_sub(back)?;
+        v[..=k]
+            .iter()
+            .rev()
+            .find(|x| x.frame == target)
+            .map(|x| x.truth_px)
+    };
+    let cost = |shift: f64| -> Option<f64> {
+        let (whole, frac) = (shift.floor() as usize, (shift - shift.floor()) as f32);
         let (mut sum, mut n) = (0.0, 0usize);
         for &(s, k) in &fast {
             let v = &samples[s];
-            let Some(target) = v[k].frame.checked_sub(shift) else {
+            let (Some(a), Some(b)) = (truth_at(v, k, whole), truth_at(v, k, whole + 1)) else {
                 continue;
             };
-            if let Some(past) = v[..=k].iter().rev().find(|x| x.frame == target) {
-                sum += dist2(v[k].pointer_px, past.truth_px).powi(2);
-                n += 1;
-            }
+            let past = [a[0] + (b[0] - a[0]) * frac, a[1] + (b[1] - a[1]) * frac];
+            sum += dist2(v[k].pointer_px, past).powi(2);
+            n += 1;
         }
         (n > 0).then(|| sum / n as f64)
     };
-    let costs: Vec<Option<f64>> = (0..=cfg.max_lag_frames).map(cost).collect();
-    let Some((best, &Some(cb))) = costs
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.is_some())
-        .min_by(|a, b| a.1.unwrap_or(f64::MAX).total_cmp(&b.1.unwrap_or(f64::MAX)))
-    else {
+    let steps = cfg.max_lag_frames * 20;
+    let best = (0..=steps)
+        .filter_map(|i| {
+            let s = i as f64 / 20.0;
+            cost(s).map(|c| (s, c))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    let Some((lag, _)) = best else {
         return;
     };
-    let mut lag = best as f64;
-    if let (Some(Some(cl)), Some(Some(cr))) = (costs.get(best.wrapping_sub(1)), costs.get(best + 1))
-    {
-        let denom = cl - 2.0 * cb + cr;
-        if denom > 0.0 {
-            lag += (0.5 * (cl - cr) / denom).clamp(-0.5, 0.5);
-        }
-    }
     m.lag_frames = Some(lag.max(0.0));
 }
