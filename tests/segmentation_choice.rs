@@ -1,6 +1,7 @@
 //! The default segmentation is the one that scores best: both methods on the same simulated
 //! frames (taps + swipe, a hand close to the body, a hand beside it), scored against the
-//! ground truth's fingertips.
+//! ground truth's fingertips by detection F1 (found fingertips against the raised truth
+//! hands and every detection).
 
 use vts::scenario::Scenario;
 use vts::track::config_for_scenario;
@@ -66,8 +67,13 @@ fn score(text: &str, method: SegmentMethod) -> Score {
     s
 }
 
+/// Detection F1: found fingertips against the truth and everything detected.
+fn f1(s: &Score) -> f64 {
+    2.0 * s.found as f64 / (s.truth + s.found + s.false_hands).max(1) as f64
+}
+
 #[test]
-fn depth_steps_find_more_hands_than_the_x_depth_threshold() {
+fn depth_steps_detect_hands_better_than_the_x_depth_threshold() {
     let scenes = [
         ("taps + swipe", vts::scenario::DEFAULT_SCENARIO),
         (
@@ -79,29 +85,30 @@ fn depth_steps_find_more_hands_than_the_x_depth_threshold() {
             include_str!("../scenarios/beside-body.toml"),
         ),
     ];
-    let mut totals = [0usize; 2];
+    let mut totals = [0.0f64; 2];
     for (name, text) in scenes {
         let a = score(text, SegmentMethod::DepthStep);
         let b = score(text, SegmentMethod::XDepth);
         for (m, s) in [("depth step", a), ("x-depth", b)] {
             eprintln!(
-                "| {name} | {m} | {}/{} | {} | {:.1} mm |",
+                "| {name} | {m} | {}/{} | {} | {:.3} | {:.1} mm |",
                 s.found,
                 s.truth,
                 s.false_hands,
+                f1(&s),
                 s.err_mm_sum / s.found.max(1) as f64
             );
         }
         assert!(
-            a.found >= b.found,
+            f1(&a) >= f1(&b),
             "{name}: depth step {a:?} vs x-depth {b:?}"
         );
         assert!(
             a.found * 3 >= a.truth,
             "{name}: depth step finds too few: {a:?}"
         );
-        totals[0] += a.found;
-        totals[1] += b.found;
+        totals[0] += f1(&a);
+        totals[1] += f1(&b);
     }
     assert!(totals[0] > totals[1], "{totals:?}");
 }

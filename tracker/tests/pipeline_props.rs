@@ -123,7 +123,8 @@ proptest! {
                     None => prop_assert_eq!(got, 0),
                     Some(m) => {
                         let z = if radial { k.radial_to_z(x as f32, y as f32, m) } else { m };
-                        let want = (z * 1000.0).min(32767.0);
+                        // Under half a millimetre still counts as a sample: 1 mm.
+                        let want = (z * 1000.0).clamp(1.0, 32767.0);
                         prop_assert!(got >= 1, "a sample must stay a sample");
                         prop_assert!((got as f32 - want).abs() <= 0.5 + 1e-3 * want.max(1.0), "{} mm vs {} mm", got, want);
                     }

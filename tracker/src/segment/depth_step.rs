@@ -17,6 +17,9 @@
 //!    too cut is tried once more from the same seed with half the band (a hand held flat
 //!    against the body shows a shallower step).
 //!
+//! A seed more than half a band behind a hand kept before and within its extent is that
+//! hand's forearm (a depth step can part the two) and is passed over.
+//!
 //! Regions kept are written into the mask as 1, 2, … in the order found.
 
 use serde::{Deserialize, Serialize};
@@ -88,6 +91,8 @@ pub struct DepthStep {
     region: Vec<u32>,
     /// Stamps of the regions kept this frame, in order.
     kept: Vec<u32>,
+    /// The kept regions' seeds (their nearest points), camera frame, mm.
+    kept_seeds: Vec<[f32; 3]>,
 }
 
 /// Why a region was not kept (for the retry rule).
@@ -128,6 +133,7 @@ impl DepthStep {
             self.next_stamp = 0;
         }
         self.kept.clear();
+        self.kept_seeds.clear();
         let frame_first_stamp = self.next_stamp + 1;
 
         self.sample.clear();
@@ -190,7 +196,20 @@ impl DepthStep {
                     best = Some((z, s));
                 }
             }
-            let Some((_, seed)) = best else { break };
+            let Some((seed_z, seed)) = best else { break };
+            // Just behind a hand kept before and next to it: that hand's forearm, seen past
+            // the hand's band (a depth step can part the two).
+            let sp = rays.point_mm(seed as usize % w, seed as usize / w, seed_z as f32);
+            let arm = self.kept_seeds.iter().any(|k| {
+                let d2 = (sp[0] - k[0]).powi(2) + (sp[1] - k[1]).powi(2);
+                sp[2] - k[2] > 0.5 * cfg.band_mm && d2 < cfg.extent_mm * cfg.extent_mm
+            });
+            if arm {
+                // Mark the seed visited so the next attempt moves on.
+                let stamp = self.fresh_stamp();
+                self.stamp[seed as usize] = stamp;
+                continue;
+            }
             let mut verdict = self.grow(cfg, depth, rays, seed, cfg.band_mm, cfg.max_cut);
             if verdict == Verdict::TooBigOrCut {
                 // Close to the body: keep to the part well in front of it, and expect the
@@ -202,6 +221,7 @@ impl DepthStep {
             if verdict == Verdict::Hand {
                 found += 1;
                 self.kept.push(self.next_stamp);
+                self.kept_seeds.push(sp);
                 let data = mask.data_mut();
                 for &p in &self.region {
                     data[p as usize] = found as u8;
