@@ -487,7 +487,22 @@ impl Scenario {
                     }
                     _ => "[tracker]",
                 };
-                return err(key, format!("[tracker]: {e}"));
+                // The key as written, else the table that should hold it, else [tracker].
+                let at = [key, "near_mm", "[tracker"]
+                    .into_iter()
+                    .find(|k| {
+                        text.lines().any(|l| {
+                            let l = l.trim_start();
+                            l.starts_with(k)
+                                && (k.starts_with('[')
+                                    || l[k.len()..].trim_start().starts_with('='))
+                        })
+                    })
+                    .unwrap_or("[tracker");
+                if at.starts_with('[') {
+                    return nth_err(text, origin, at, 0, format!("[tracker]: {e}"));
+                }
+                return err(at, format!("[tracker]: {e}"));
             }
         }
         for (key, v, _) in self.expect.bounds() {
@@ -616,6 +631,7 @@ mod tests {
             (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.4]\n[[people.gestures]]\nkind = \"tap\"\nhand = \"right\"\nat = [0.0, 0.0, 0.9]\nstart_s = -1.0\n"), &["bad.toml:10:1", "start_s", ">= 0"]),
             (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.4]\n[[people.gestures]]\nkind = \"tap\"\nhand = \"right\"\nat = [0.9, 0.0, 0.6]\nstart_s = 0.5\n"), &["bad.toml:10:1", "right hand's target", "reach"]),
             (&format!("{BASE}[room]\ncamera_height_m = 7.0\n"), &["bad.toml:", "camera_height_m"]),
+            (&format!("{BASE}[tracker.key]\nnear_mm = 5000.0\n"), &["bad.toml:9:1", "near 5000 mm", "near_mm < far_mm"]),
             (&BASE.replace("hover_m = 1.0\ntouch_m = 0.9\n", "[[touch.planes]]\nnormal = [0.0, 0.0, 1.0]\noffset_m = 1.0\n"), &["bad.toml:", "1 touch planes", "two"]),
         ];
         assert!(cases.len() >= 20, "{} kinds of bad scenario", cases.len());
