@@ -84,7 +84,7 @@ fn bench(c: &mut Criterion) {
         let mut stats = KeyStats::default();
         c.bench_function("stage_keying", |b| {
             b.iter(|| {
-                key.apply(black_box(&s.decoded), &mut keyed, &mut stats)
+                key.apply(black_box(&decoded), &mut keyed, &mut stats)
                     .expect("key")
             })
         });

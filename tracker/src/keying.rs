@@ -44,11 +44,22 @@ pub struct KeyStats {
     pub mean_x: f32,
 }
 
-/// Keeps `z` in `[near, far]`; returns the first and last kept offsets.
+/// Keeps `z` in `[near, far]` (of `inp`, or of `out` itself when `inp` is `None`);
+/// returns the first and last kept offsets.
 #[inline(always)]
-fn key_row(inp: &[u16], out: &mut [u16], near: u16, far: u16) -> Option<(usize, usize)> {
-    for (o, &z) in out.iter_mut().zip(inp) {
-        *o = if z >= near && z <= far { z } else { 0 };
+fn key_row(inp: Option<&[u16]>, out: &mut [u16], near: u16, far: u16) -> Option<(usize, usize)> {
+    match inp {
+        Some(inp) => {
+            for (o, &z) in out.iter_mut().zip(inp) {
+                *o = if z >= near && z <= far { z } else { 0 };
+            }
+        }
+        None => {
+            for o in out.iter_mut() {
+                let z = *o;
+                *o = if z >= near && z <= far { z } else { 0 };
+            }
+        }
     }
     // Find the ends 16 samples at a time (vectorised), then within the chunk.
     let any = |c: &[u16]| c.iter().fold(false, |a, &z| a | (z != 0));
@@ -63,7 +74,12 @@ fn key_row(inp: &[u16], out: &mut [u16], near: u16, far: u16) -> Option<(usize, 
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn key_row_avx2(inp: &[u16], out: &mut [u16], near: u16, far: u16) -> Option<(usize, usize)> {
+fn key_row_avx2(
+    inp: Option<&[u16]>,
+    out: &mut [u16],
+    near: u16,
+    far: u16,
+) -> Option<(usize, usize)> {
     key_row(inp, out, near, far)
 }
 
@@ -76,7 +92,18 @@ impl Key {
         stats: &mut KeyStats,
     ) -> Result<(), TrackerError> {
         src.check_same_size(dst, "keying")?;
-        let (w, h) = (src.width(), src.height());
+        self.run(Some(src), dst, stats);
+        Ok(())
+    }
+
+    /// Keys `img` in place (one image less to stream through the cache) and fills `stats`;
+    /// the same result as [`Key::apply`].
+    pub fn apply_in_place(&self, img: &mut DepthImage, stats: &mut KeyStats) {
+        self.run(None, img, stats)
+    }
+
+    fn run(&self, src: Option<&DepthImage>, dst: &mut DepthImage, stats: &mut KeyStats) {
+        let (w, h) = (dst.width(), dst.height());
         let (x0, x1, y0, y1) = match self.roi {
             Some(r) => (
                 (r.x as usize).min(w),
@@ -98,7 +125,7 @@ impl Key {
                 stats.spans.push(None);
                 continue;
             }
-            let inp = &src.row(y)[x0..x1];
+            let inp = src.map(|s| &s.row(y)[x0..x1]);
             out[..x0].fill(0);
             out[x1..].fill(0);
             let kept = &mut out[x0..x1];
@@ -124,6 +151,5 @@ impl Key {
         } else {
             w as f32 / 2.0
         };
-        Ok(())
     }
 }

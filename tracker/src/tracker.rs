@@ -117,9 +117,7 @@ struct Track {
 /// Every stage's scratch, kept between frames.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
-    /// Decoded depth, z mm.
-    pub decoded: DepthImage,
-    /// Keyed depth.
+    /// Decoded and then keyed depth, z mm (keyed in place).
     pub keyed: DepthImage,
     /// Median-filtered depth.
     pub filtered: DepthImage,
@@ -244,11 +242,10 @@ impl Tracker {
         }
         let s = &mut self.scratch;
         let (w, h) = (self.width as usize, self.height as usize);
-        s.keyed.resize(w, h);
         s.filtered.resize(w, h);
         s.mask.resize(w, h);
-        s.decoder.decode(frame, &self.rays, &mut s.decoded);
-        self.key.apply(&s.decoded, &mut s.keyed, &mut s.key)?;
+        s.decoder.decode(frame, &self.rays, &mut s.keyed);
+        self.key.apply_in_place(&mut s.keyed, &mut s.key);
         s.median
             .apply(&s.keyed, &s.key, self.cfg.median, &mut s.filtered)?;
         self.segment_stats = match self.cfg.segmentation {

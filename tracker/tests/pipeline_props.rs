@@ -56,6 +56,11 @@ proptest! {
         let mut keyed = DepthImage::new(img.width(), img.height());
         let mut stats = KeyStats::default();
         key.apply(&img, &mut keyed, &mut stats).expect("key");
+        let mut in_place = img.clone();
+        let mut stats2 = KeyStats::default();
+        key.apply_in_place(&mut in_place, &mut stats2);
+        prop_assert_eq!(in_place.data(), keyed.data());
+        prop_assert_eq!(&stats2.spans, &stats.spans);
         for y in 0..img.height() {
             let kept: Vec<usize> = (0..img.width()).filter(|&x| keyed.row(y)[x] != 0).collect();
             for x in 0..img.width() {
