@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgba, RgbaImage};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use vts_camera::recording::Recording;
 use vts_sim::{Side as TruthSide, Truth};
@@ -55,6 +56,20 @@ fn plot_err(path: &Path) -> impl Fn(String) -> HarnessError + '_ {
         path: path.to_path_buf(),
         source: std::io::Error::other(e),
     }
+}
+
+/// Draws a chart's legend box.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    font: &str,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font((font, 12))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| x.to_string())
 }
 
 fn side_name(s: TruthSide) -> &'static str {
@@ -184,13 +199,7 @@ fn trajectories(path: &Path, s: &[(TruthSide, Series)], font: &str) -> Result<()
                         PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
                     });
             }
-            chart
-                .configure_series_labels()
-                .label_font((font, 12))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|x| e(x.to_string()))?;
+            legend(&mut chart, font).map_err(&e)?;
         }
     }
     root.present().map_err(|x| e(x.to_string()))
@@ -256,13 +265,7 @@ fn errors(path: &Path, s: &[(TruthSide, Series)], font: &str) -> Result<(), Harn
                 });
         }
     }
-    chart
-        .configure_series_labels()
-        .label_font((font, 12))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    legend(&mut chart, font).map_err(&e)?;
     root.present().map_err(|x| e(x.to_string()))
 }
 
@@ -360,13 +363,7 @@ fn touch_timeline(
         .map_err(|x| e(x.to_string()))?
         .label("tracker touch down")
         .legend(|(x, y)| TriangleMarker::new((x + 8, y), 5, RED.filled()));
-    chart
-        .configure_series_labels()
-        .label_font((font, 12))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    legend(&mut chart, font).map_err(&e)?;
     root.present().map_err(|x| e(x.to_string()))
 }
 

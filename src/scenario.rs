@@ -215,6 +215,23 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// A TOML error at its place in `text` (`origin` names the file), with `prefix` before
+/// the message.
+pub(crate) fn toml_error(
+    text: &str,
+    origin: &str,
+    prefix: &str,
+    e: &toml::de::Error,
+) -> HarnessError {
+    let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+    HarnessError::Scenario {
+        path: origin.into(),
+        line,
+        column,
+        message: format!("{prefix}{}", e.message().trim()),
+    }
+}
+
 /// Where `key = ` first appears at the start of a line (for values checked after parsing).
 fn find_key(text: &str, key: &str) -> (usize, usize) {
     let mut offset = 0;
@@ -308,15 +325,8 @@ fn out_of_reach(
 impl Scenario {
     /// Parses scenario text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self, HarnessError> {
-        let scenario: Scenario = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-            HarnessError::Scenario {
-                path: origin.into(),
-                line,
-                column,
-                message: e.message().trim().to_string(),
-            }
-        })?;
+        let scenario: Scenario =
+            toml::from_str(text).map_err(|e| toml_error(text, origin, "", &e))?;
         scenario.validate(text, origin)?;
         Ok(scenario)
     }
@@ -469,15 +479,8 @@ impl Scenario {
                 return nth_err(text, origin, "[[people]]", i, format!("{who}: {e}"));
             }
         }
-        let typed: TrackerOnly = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-            HarnessError::Scenario {
-                path: origin.into(),
-                line,
-                column,
-                message: format!("[tracker]: {}", e.message().trim()),
-            }
-        })?;
+        let typed: TrackerOnly =
+            toml::from_str(text).map_err(|e| toml_error(text, origin, "[tracker]: ", &e))?;
         if let Some(t) = typed.tracker {
             let cfg = crate::track::config_for_scenario(&t, self);
             if let Err(e) = cfg.validate() {

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use vts_camera::recording::Recording;
 use vts_tracker::{Plane, Tracker, TrackerConfig};
 
-use crate::scenario::{line_col, Scenario};
+use crate::scenario::{line_col, toml_error, Scenario};
 use crate::HarnessError;
 
 /// Merges `over` into `base`, table by table (`over`'s values win).
@@ -38,15 +38,7 @@ pub fn apply_settings(
     text: &str,
     origin: &str,
 ) -> Result<TrackerConfig, HarnessError> {
-    let located = |e: toml::de::Error| {
-        let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-        HarnessError::Scenario {
-            path: origin.into(),
-            line,
-            column,
-            message: e.message().trim().to_string(),
-        }
-    };
+    let located = |e: toml::de::Error| toml_error(text, origin, "", &e);
     // Alone first: unknown keys and wrong types are reported where they stand.
     let _: TrackerConfig = toml::from_str(text).map_err(located)?;
     let over: toml::Value = toml::from_str(text).map_err(located)?;
