@@ -25,9 +25,6 @@ use vts_tracker::{EventKind, Output, TouchState};
 
 use crate::HarnessError;
 
-/// The files [`write_report`] writes when a font is found.
-pub const FILES: [&str; 4] = ["trajectories.png", "error.png", "touch.png", "overlay.gif"];
-
 const FONT_PATHS: [&str; 4] = [
     "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
     "/usr/share/fonts/TTF/DejaVuSans.ttf",

@@ -1,5 +1,8 @@
 //! The SR305 real frames through the tracker, as pictures: `cargo run --release -p
 //! vts-tracker --example sr305_view -- FRAME.png OUT.png` (hover plane 0.7 m).
+#[path = "common/overlay.rs"]
+mod overlay;
+
 use vts_camera::recording::read_png_gray;
 use vts_camera::{DepthEncoding, DepthFrame, DepthKind, Distortion, Intrinsics};
 use vts_tracker::{Plane, Tracker, TrackerConfig};
@@ -29,32 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         samples,
     )?;
     let blobs = t.detect(&frame)?.to_vec();
-    let s = t.scratch();
-    let mut img = image::RgbImage::new(w, h);
-    for y in 0..h as usize {
-        for x in 0..w as usize {
-            let z = s.filtered.row(y)[x];
-            let g = if z == 0 {
-                0
-            } else {
-                (255 - ((z as u32).saturating_sub(400) / 4).min(255)) as u8
-            };
-            let px = match s.mask.row(y)[x] {
-                0 => [g, g, g],
-                1 => [255, g / 2, 0],
-                2 => [0, g / 2, 255],
-                _ => [0, 255, 0],
-            };
-            img.put_pixel(x as u32, y as u32, image::Rgb(px));
-        }
-    }
-    for b in &blobs {
-        println!(
-            "blob area {} px {:.0} mm2 centroid {:?} tip {:?} nearest {} mm",
-            b.area_px, b.area_mm2, b.centroid_px, b.tip_px, b.nearest_mm
-        );
-    }
-    println!("{:?}", t.segment_stats());
+    let img = overlay::draw(&t, &blobs, 400, 4);
     img.save(&args[2])?;
     Ok(())
 }
