@@ -240,14 +240,14 @@ impl BlasMesh {
         match &self.bvh {
             Some(bvh) => {
                 let mut hit = RayHit::none();
-                bvh.ray_traverse(ray, &mut hit, |r, id| tris[id].intersect(r))
+                bvh.ray_traverse(ray, &mut hit, |r, id| intersect_watertight(&tris[id], r))
                     .then_some((hit.t, hit.primitive_id))
             }
             None => {
                 let mut best: Option<(f32, u32)> = None;
                 let mut r = ray;
                 for (i, tri) in tris.iter().enumerate() {
-                    let t = tri.intersect(&r);
+                    let t = intersect_watertight(tri, &r);
                     if t < r.tmax {
                         r.tmax = t;
                         best = Some((t, i as u32));
@@ -261,6 +261,61 @@ impl BlasMesh {
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.tris.len()
+    }
+}
+
+/// Watertight ray–triangle intersection (Woop, Benthin and Wald, "Watertight Ray/Triangle
+/// Intersection", JCGT 2013): the distance along `ray` within `[tmin, tmax]`, or infinity.
+///
+/// A closed mesh must not let a ray through the edge two triangles share. With the
+/// Möller–Trumbore test of `obvhs::triangle::Triangle::intersect`, f32 rounding can put
+/// such a ray just outside both, so it falls through the crack and hits the mesh's far side
+/// (the parry3d oracle test found one 9.5 cm too deep). Here each edge's side test is a 2D
+/// cross product in a frame sheared along the ray, computed from the same vertex values by
+/// both triangles, so they always disagree exactly in sign; a zero is redone in f64.
+#[inline]
+fn intersect_watertight(tri: &Triangle, ray: &Ray) -> f32 {
+    let d = ray.direction;
+    let kz = d.abs().max_position();
+    let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
+    if d[kz] < 0.0 {
+        std::mem::swap(&mut kx, &mut ky);
+    }
+    let (sx, sy, sz) = (d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+    let (a, b, c) = (
+        tri.v0 - ray.origin,
+        tri.v1 - ray.origin,
+        tri.v2 - ray.origin,
+    );
+    let (ax, ay) = (a[kx] - sx * a[kz], a[ky] - sy * a[kz]);
+    let (bx, by) = (b[kx] - sx * b[kz], b[ky] - sy * b[kz]);
+    let (cx, cy) = (c[kx] - sx * c[kz], c[ky] - sy * c[kz]);
+    let mut u = cx * by - cy * bx;
+    let mut v = ax * cy - ay * cx;
+    let mut w = bx * ay - by * ax;
+    if u == 0.0 || v == 0.0 || w == 0.0 {
+        let cross = |px: f32, py: f32, qx: f32, qy: f32| {
+            (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
+        };
+        (u, v, w) = (
+            cross(cx, cy, bx, by),
+            cross(ax, ay, cx, cy),
+            cross(bx, by, ax, ay),
+        );
+    }
+    if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        return f32::INFINITY;
+    }
+    let det = u + v + w;
+    if det == 0.0 || !det.is_finite() {
+        return f32::INFINITY;
+    }
+    let (az, bz, cz) = (sz * a[kz], sz * b[kz], sz * c[kz]);
+    let t = (u * az + v * bz + w * cz) / det;
+    if t >= ray.tmin && t <= ray.tmax {
+        t
+    } else {
+        f32::INFINITY
     }
 }
 
@@ -913,6 +968,57 @@ mod tests {
             for (a, b) in [(v.x, x), (v.y, y), (v.z, z)] {
                 prop_assert_eq!(a, obvhs::ray::safe_inverse(b));
             }
+        }
+
+        /// A ray through a point of the edge two triangles share hits at least one of them,
+        /// from anywhere; counted against obvhs's Möller–Trumbore, which lets some through.
+        #[test]
+        fn shared_edges_are_watertight(
+            b in prop::array::uniform3(-1.0f32..1.0),
+            c in prop::array::uniform3(-1.0f32..1.0),
+            p in prop::array::uniform3(-1.0f32..1.0),
+            q in prop::array::uniform3(-1.0f32..1.0),
+            origin in prop::array::uniform3(-3.0f32..3.0),
+            s in 0.0f32..1.0,
+        ) {
+            let (b, c, p, q) = (Vec3A::from(b), Vec3A::from(c), Vec3A::from(p), Vec3A::from(q));
+            let o = Vec3A::from(origin) + Vec3A::new(0.0, 0.0, -4.0);
+            let target = b.lerp(c, s);
+            let dir = (target - o).normalize_or_zero();
+            prop_assume!(dir != Vec3A::ZERO && (c - b).length() > 1e-3);
+            let ray = Ray { origin: o, direction: dir, inv_direction: safe_inv(dir), tmin: 0.0, tmax: f32::INFINITY };
+            // The two triangles (b, c, p) and (c, b, q): one edge, opposite directions.
+            let t1 = Triangle { v0: b, v1: c, v2: p };
+            let t2 = Triangle { v0: c, v1: b, v2: q };
+            let n1 = (c - b).cross(p - b);
+            let n2 = (b - c).cross(q - c);
+            // Only when the ray meets the pair from one side (a fold seen edge-on has gaps).
+            prop_assume!(n1.length() > 1e-4 && n2.length() > 1e-4 && n1.dot(dir).signum() == n2.dot(dir).signum());
+            let hit = intersect_watertight(&t1, &ray).min(intersect_watertight(&t2, &ray));
+            prop_assert!(hit.is_finite(), "ray through the shared edge missed both");
+            prop_assert!((hit - (target - o).length()).abs() < 1e-4 * (1.0 + hit));
+        }
+
+        /// Away from edges it finds what obvhs's Möller–Trumbore finds.
+        #[test]
+        fn watertight_equals_moller_trumbore_inside(
+            v in prop::array::uniform3(prop::array::uniform3(-1.0f32..1.0)),
+            bary in (0.02f32..0.96, 0.02f32..0.96),
+            origin in prop::array::uniform3(-3.0f32..3.0),
+        ) {
+            let [a, b, c] = v.map(Vec3A::from);
+            prop_assume!((b - a).cross(c - a).length() > 1e-2 && bary.0 + bary.1 < 0.98);
+            let target = a + (b - a) * bary.0 + (c - a) * bary.1;
+            let o = Vec3A::from(origin) + Vec3A::new(0.0, 0.0, -4.0);
+            let dir = (target - o).normalize();
+            let ray = Ray { origin: o, direction: dir, inv_direction: safe_inv(dir), tmin: 0.0, tmax: f32::INFINITY };
+            let tri = Triangle { v0: a, v1: b, v2: c };
+            prop_assume!((b - a).cross(c - a).normalize().dot(dir).abs() > 0.05);
+            let ours = intersect_watertight(&tri, &ray);
+            let theirs = tri.intersect(&ray);
+            prop_assert!((ours - theirs).abs() < 1e-4 * (1.0 + theirs), "{ours} vs {theirs}");
+            let short = Ray { tmax: theirs * 0.99, ..ray };
+            prop_assert_eq!(intersect_watertight(&tri, &short), f32::INFINITY);
         }
     }
 }

@@ -242,10 +242,10 @@ impl Simulator {
         frame.sequence = i;
         frame.timestamp_s = self.frame_time(i);
         self.fill_truth(i, truth);
-        truth.flags.clear();
-        truth.flags.extend_from_slice(&self.outputs.flags);
-        truth.sigma_m.clear();
-        truth.sigma_m.extend_from_slice(&self.outputs.sigma_m);
+        // The sensor rewrites every pixel of its buffers each frame, so the truth can take
+        // them and hand its old ones back instead of copying.
+        std::mem::swap(&mut truth.flags, &mut self.outputs.flags);
+        std::mem::swap(&mut truth.sigma_m, &mut self.outputs.sigma_m);
         Ok(())
     }
 

@@ -111,6 +111,20 @@ impl Oracle {
         }
         (best, to_object)
     }
+
+    /// Whether a ray turned by 10 µrad (either way, about two axes) gets `ours` from parry:
+    /// a ray that grazes a silhouette edge within that much is a tie, not a wrong answer.
+    fn agrees_nearby(&self, dir: Vec3, ours: Option<f32>) -> bool {
+        let (a, b) = dir.any_orthonormal_pair();
+        [a, -a, b, -b].iter().any(|&side| {
+            let d = (dir + side * 1e-5).normalize();
+            match (self.cast(d, None).0, ours) {
+                (None, None) => true,
+                (Some((p, _)), Some(o)) => (p - o).abs() < 1e-4,
+                _ => false,
+            }
+        })
+    }
 }
 
 fn check_against_oracle(scene: &mut Scene, t: f32) -> Result<(), TestCaseError> {
@@ -144,6 +158,15 @@ fn check_against_oracle(scene: &mut Scene, t: f32) -> Result<(), TestCaseError> 
             _ => prop_assert!(false, "ray {i}: tiled {hit:?} vs reference {reference:?}"),
         }
         let (best, to_ours) = oracle.cast(dir, hit.map(|h| h.object));
+        let same = match (hit, best) {
+            (Some(h), Some((d, _))) => (h.distance - d).abs() < 1e-4,
+            (None, None) => true,
+            _ => false,
+        };
+        if !same && oracle.agrees_nearby(dir, hit.map(|h| h.distance)) {
+            ties += 1;
+            continue;
+        }
         match (hit, best) {
             (None, None) => {}
             (Some(h), Some((d, obj))) => {
@@ -169,7 +192,7 @@ fn check_against_oracle(scene: &mut Scene, t: f32) -> Result<(), TestCaseError> 
     }
     prop_assert!(
         ties < 20,
-        "{ties} ties is more than surfaces crossing explain"
+        "{ties} ties is more than crossing surfaces and grazed silhouettes explain"
     );
     Ok(())
 }

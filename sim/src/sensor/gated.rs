@@ -15,46 +15,84 @@
 //! `(far − near) · √(Q1²·var Q2 + Q2²·var Q1) / (Q1 + Q2)²`. Several rays per pixel add
 //! their charges, so a pixel on a silhouette reads a mixture.
 
-use rand::{Rng, RngExt};
-use rand_distr::StandardNormal;
 use vts_camera::{DepthEncoding, SensorProfile};
+use wide::{f32x8, i32x8};
 
-use super::{encode_distance, flags, PixelRays, PixelResult, Radiometry};
+use super::{encode_distance, flags, PixelRays, PixelResult, Radiometry, AMPLITUDE_UNIT_E};
 
-pub(super) fn measure_pixel<R: Rng>(
-    profile: &SensorProfile,
-    rad: &Radiometry,
-    rays: &PixelRays,
-    rng: &mut R,
-) -> PixelResult {
-    let (near, far) = match profile.encoding {
+/// An internal flag of [`measure_row`]'s first pass: some ray returned from beyond the window.
+const BEYOND: u8 = 0x80;
+
+/// The near and far edge of the gate window, metres.
+fn window(profile: &SensorProfile) -> (f32, f32) {
+    match profile.encoding {
         DepthEncoding::Codes8 { window } => (window.near_m, window.far_m),
         DepthEncoding::Unit16 { .. } => (profile.min_range_m, profile.max_range_m),
-    };
-    let span = far - near;
+    }
+}
+
+/// The charges one pixel's rays leave in the two gates, before noise.
+struct Charges {
+    q1: f32,
+    q2: f32,
+    /// Background (ambient and dark) per gate, electrons.
+    e: f32,
+    /// Some ray returned.
+    any: bool,
+    /// Some ray returned from beyond the window.
+    beyond: bool,
+}
+
+#[inline(always)]
+fn charges(rays: &PixelRays, rad: &Radiometry, near: f32, span: f32) -> Charges {
     let spp = rays.hits.len();
-    let (mut q1, mut q2, mut e) = (0.0f32, 0.0f32, 0.0f32);
-    let mut any = false;
-    let mut beyond = false;
+    let mut c = Charges {
+        q1: 0.0,
+        q2: 0.0,
+        e: 0.0,
+        any: false,
+        beyond: false,
+    };
     for (k, h) in rays.hits.iter().enumerate() {
         match h {
             Some(h) => {
-                any = true;
+                c.any = true;
                 let (_, albedo, a) = rays.ray_return(k, h, spp, rad);
-                e += (rad.ambient_e * albedo + rad.dark_e) / spp as f32;
+                c.e += (rad.ambient_e * albedo + rad.dark_e) / spp as f32;
                 let f = (h.distance - near) / span;
                 if f < 0.0 {
-                    q1 += a;
+                    c.q1 += a;
                 } else if f <= 1.0 {
-                    q1 += a * (1.0 - f);
-                    q2 += a * f;
+                    c.q1 += a * (1.0 - f);
+                    c.q2 += a * f;
                 } else {
-                    beyond = true;
+                    c.beyond = true;
                 }
             }
-            None => e += rad.dark_e / spp as f32,
+            None => c.e += rad.dark_e / spp as f32,
         }
     }
+    c
+}
+
+/// One pixel, straight from the formulas above: the definition that [`measure_row`] must
+/// reproduce exactly. `noise` is the pixel's pair of standard normal draws (one per gate).
+pub(super) fn measure_pixel(
+    profile: &SensorProfile,
+    rad: &Radiometry,
+    rays: &PixelRays,
+    noise: [f32; 2],
+) -> PixelResult {
+    let (near, far) = window(profile);
+    let span = far - near;
+    let Charges {
+        q1,
+        q2,
+        e,
+        any,
+        beyond,
+    } = charges(rays, rad, near, span);
+    let spp = rays.hits.len();
     let mut out = PixelResult::default();
     if rays.mixed() {
         out.flags |= flags::MIXED;
@@ -68,8 +106,8 @@ pub(super) fn measure_pixel<R: Rng>(
         return out;
     }
     let (v1, v2) = (q1 + 2.0 * e, q2 + 2.0 * e);
-    let m1 = q1 + v1.sqrt() * rng.sample::<f32, _>(StandardNormal);
-    let m2 = q2 + v2.sqrt() * rng.sample::<f32, _>(StandardNormal);
+    let m1 = q1 + v1.sqrt() * noise[0];
+    let m2 = q2 + v2.sqrt() * noise[1];
     let s = m1 + m2;
     out.amplitude_e = s.max(0.0);
     if s < rad.min_amplitude_e {
@@ -90,4 +128,270 @@ pub(super) fn measure_pixel<R: Rng>(
         out.sigma_m = 0.0;
     }
     out
+}
+
+/// Scratch of a row, in row-long runs: first the noise, two standard normal draws a pixel
+/// (the first gate's for the whole row, then the second's), filled by the caller for both
+/// [`measure_row`] and [`measure_pixel`]; then [`measure_row`]'s charges Q1, Q2, the
+/// background E and one spare.
+pub(super) const ROW_RUNS: usize = 6;
+
+/// What [`measure_row`] reads of one row besides the scratch and the outputs.
+pub(super) struct RowInputs<'a> {
+    /// The row's rays: `spp` per pixel.
+    pub hits: &'a [Option<crate::raycast::Hit>],
+    /// Index of the row's first ray in the grid.
+    pub first_ray: usize,
+    pub spp: usize,
+    pub grid: &'a crate::raycast::RayGrid,
+    pub albedo: &'a [f32],
+    pub falloff: &'a [f32],
+    /// Per pixel of the row: z of its centre ray's unit direction (radial → z).
+    pub centre_z: &'a [f32],
+}
+
+/// [`measure_pixel`] over one row, in two passes: first each pixel's charges and early
+/// outcome (no return, saturation); then the noise, depth, σ and encoding with no
+/// data-dependent branch, so it vectorises. Gives exactly [`measure_pixel`]'s results
+/// (checked by a proptest in `sensor`). `scratch` holds [`ROW_RUNS`] runs of the row's
+/// width; `flags_out` receives the flags.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn measure_row(
+    profile: &SensorProfile,
+    rad: &Radiometry,
+    row: &RowInputs,
+    scratch: &mut [f32],
+    raw: &mut [u16],
+    amplitude: &mut [u16],
+    sigma: &mut [f32],
+    flags_out: &mut [u8],
+) {
+    let w = raw.len();
+    let (n1, rest) = scratch.split_at_mut(w);
+    let (n2, rest) = rest.split_at_mut(w);
+    let (q1, rest) = rest.split_at_mut(w);
+    let (q2, rest) = rest.split_at_mut(w);
+    let (e, spare) = rest.split_at_mut(w);
+    let mut runs = Runs {
+        q1,
+        q2,
+        e,
+        n1,
+        n2,
+        spare,
+        flags: flags_out,
+    };
+    // A constant ray count lets the per-ray divisions by it fold away.
+    match row.spp {
+        1 => gather_one_ray(profile, rad, row, &mut runs),
+        4 => gather(profile, rad, row, 4, &mut runs),
+        n => gather(profile, rad, row, n, &mut runs),
+    }
+    finish(profile, rad, row, &mut runs, raw, amplitude, sigma);
+}
+
+/// One row's runs of [`measure_row`]'s scratch.
+struct Runs<'a> {
+    q1: &'a mut [f32],
+    q2: &'a mut [f32],
+    e: &'a mut [f32],
+    /// The row's noise: standard normal draws for the first and the second gate.
+    n1: &'a [f32],
+    n2: &'a [f32],
+    /// Room for one more input of the first pass.
+    spare: &'a mut [f32],
+    /// Flags so far (and [`BEYOND`]); the final flags after [`finish`].
+    flags: &'a mut [u8],
+}
+
+/// First pass: charges, early outcomes and noise draws.
+#[inline(always)]
+fn gather(profile: &SensorProfile, rad: &Radiometry, row: &RowInputs, spp: usize, runs: &mut Runs) {
+    let (near, far) = window(profile);
+    let span = far - near;
+    for (x, hits) in row.hits.chunks_exact(spp).enumerate().take(runs.q1.len()) {
+        let rays = PixelRays {
+            hits,
+            first_ray: row.first_ray + x * spp,
+            grid: row.grid,
+            albedo: row.albedo,
+            falloff: row.falloff,
+            phase_hits: None,
+            multipath: None,
+        };
+        let c = charges(&rays, rad, near, span);
+        let mut f = if rays.mixed() { flags::MIXED } else { 0 };
+        if !c.any {
+            f |= flags::INVALID;
+        } else if c.q1 + c.e > rad.full_well_e || c.q2 + c.e > rad.full_well_e {
+            f |= flags::SATURATED;
+        } else if c.beyond {
+            f |= BEYOND;
+        }
+        runs.q1[x] = c.q1;
+        runs.q2[x] = c.q2;
+        runs.e[x] = c.e;
+        runs.flags[x] = f;
+    }
+}
+
+/// [`gather`] for one ray a pixel (never mixed), the charges [`LANES`] pixels at a time:
+/// first each pixel's distance, albedo, incidence cosine and falloff into the runs (a
+/// pixel with no return as albedo 0 at the near edge, which leaves only the dark current),
+/// then the charges in place, then the early outcomes and noise draws pixel by pixel.
+fn gather_one_ray(profile: &SensorProfile, rad: &Radiometry, row: &RowInputs, runs: &mut Runs) {
+    let w = runs.q1.len();
+    let (near, far) = window(profile);
+    let span = far - near;
+    // Inputs, parked in the runs they will be replaced by (the falloff in the spare).
+    let (dist, alb, cos) = (&mut *runs.q1, &mut *runs.q2, &mut *runs.e);
+    let fall = &mut *runs.spare;
+    for (x, h) in row.hits.iter().enumerate().take(w) {
+        let ray = row.first_ray + x;
+        (dist[x], alb[x], cos[x], fall[x]) = match h {
+            Some(h) => (
+                h.distance,
+                row.albedo.get(h.object as usize).copied().unwrap_or(0.5),
+                -h.normal.dot(row.grid.dir(ray)),
+                row.falloff[ray],
+            ),
+            None => (near, 0.0, 0.0, 0.0),
+        };
+        runs.flags[x] = if h.is_some() { 0 } else { flags::INVALID };
+    }
+    let splat = f32x8::splat;
+    for x0 in (0..w).step_by(LANES) {
+        let (d, albedo) = (lanes(runs.q1, x0), lanes(runs.q2, x0));
+        let (c, falloff) = (lanes(runs.e, x0), lanes(runs.spare, x0));
+        // `Radiometry::amplitude` and `charges`, in their order of operations.
+        let r2 = (d * d).max(splat(1e-6));
+        let a = splat(rad.signal_at_1m_e) * albedo * c.max(splat(0.0)) / r2 * falloff;
+        let e = splat(0.0) + (splat(rad.ambient_e) * albedo + splat(rad.dark_e));
+        let f = (d - splat(near)) / splat(span);
+        let before = f.simd_lt(splat(0.0));
+        let inside = f.simd_le(splat(1.0)) & !before;
+        let q1 = before.select(
+            a,
+            inside.select(splat(0.0) + a * (splat(1.0) - f), splat(0.0)),
+        );
+        let q2 = inside.select(splat(0.0) + a * f, splat(0.0));
+        let full = splat(rad.full_well_e);
+        let saturated = ((q1 + e).simd_gt(full) | (q2 + e).simd_gt(full)).to_array();
+        let beyond = (!(before | inside)).to_array();
+        let (q1, q2, e) = (q1.to_array(), q2.to_array(), e.to_array());
+        for l in 0..LANES.min(w - x0) {
+            let x = x0 + l;
+            (runs.q1[x], runs.q2[x], runs.e[x]) = (q1[l], q2[l], e[l]);
+            if runs.flags[x] == 0 {
+                runs.flags[x] = if saturated[l].to_bits() != 0 {
+                    flags::SATURATED
+                } else if beyond[l].to_bits() != 0 {
+                    BEYOND
+                } else {
+                    0
+                };
+            }
+        }
+    }
+}
+
+/// `v[x0..]`'s first [`LANES`] values, zero-padded.
+#[inline(always)]
+fn lanes(v: &[f32], x0: usize) -> f32x8 {
+    let mut a = [0.0f32; LANES];
+    let n = (v.len() - x0).min(LANES);
+    a[..n].copy_from_slice(&v[x0..x0 + n]);
+    f32x8::from(a)
+}
+
+/// Lanes of [`finish`]'s vectors.
+const LANES: usize = 8;
+
+/// Second pass, [`LANES`] pixels at a time: noisy charges, depth, σ, amplitude and (for
+/// 8-bit codes) the code for every pixel, then per pixel the outcome kept where the first
+/// pass measured. The last, partial group runs on zero-padded copies.
+fn finish(
+    profile: &SensorProfile,
+    rad: &Radiometry,
+    row: &RowInputs,
+    runs: &mut Runs,
+    raw: &mut [u16],
+    amplitude: &mut [u16],
+    sigma: &mut [f32],
+) {
+    let w = raw.len();
+    let (near, far) = window(profile);
+    let span = far - near;
+    let codes8 = match profile.encoding {
+        DepthEncoding::Codes8 { window } => Some(window),
+        DepthEncoding::Unit16 { .. } => None,
+    };
+    let kind_z = profile.kind == vts_camera::DepthKind::Z;
+    let (win_near, win_far, step) =
+        codes8.map_or((0.0, 0.0, 1.0), |c| (c.near_m, c.far_m, c.step_m()));
+    let splat = f32x8::splat;
+    for x0 in (0..w).step_by(LANES) {
+        let (q1, q2, e) = (lanes(runs.q1, x0), lanes(runs.q2, x0), lanes(runs.e, x0));
+        let (n1, n2) = (lanes(runs.n1, x0), lanes(runs.n2, x0));
+        let cz = lanes(row.centre_z, x0);
+        let (v1, v2) = (q1 + splat(2.0) * e, q2 + splat(2.0) * e);
+        let m1 = q1 + v1.sqrt() * n1;
+        let m2 = q2 + v2.sqrt() * n2;
+        let s = m1 + m2;
+        // `f32::clamp` keeps a NaN (0/0), and so must this.
+        let ratio = m2 / s;
+        let ratio = ratio
+            .is_nan()
+            .select(ratio, ratio.max(splat(0.0)).min(splat(1.0)));
+        let d = splat(near) + splat(span) * ratio;
+        let total = q1 + q2;
+        let sd =
+            splat(span) * (q1 * q1 * v2 + q2 * q2 * v1).sqrt() / (total * total).max(splat(1e-6));
+        // `encode_distance` with `DepthEncoding::encode` for 8-bit codes.
+        let in_range =
+            d.simd_ge(splat(profile.min_range_m)) & d.simd_le(splat(profile.max_range_m));
+        let dz = if kind_z { d * cz } else { d };
+        let in_window = in_range & dz.simd_ge(splat(win_near)) & dz.simd_le(splat(win_far));
+        let steps = ((dz - splat(win_near)) / splat(step) + splat(0.5)).trunc_int();
+        let code = (i32x8::splat(255) - steps)
+            .max(i32x8::splat(1))
+            .min(i32x8::splat(255));
+        let amp = s.max(splat(0.0)) / splat(AMPLITUDE_UNIT_E) + splat(0.5);
+        let amp = amp.min(splat(u16::MAX as f32)).trunc_int();
+        let (d, s, sd) = (d.to_array(), s.to_array(), sd.to_array());
+        let (in_window, code, amp) = (in_window.to_array(), code.to_array(), amp.to_array());
+        for l in 0..LANES.min(w - x0) {
+            let x = x0 + l;
+            let (code, fe) = match codes8 {
+                Some(_) if in_window[l].to_bits() != 0 => (code[l] as u16, 0),
+                Some(_) => (0, flags::OUTSIDE),
+                None => encode_distance(
+                    profile,
+                    row.grid,
+                    row.first_ray + x * row.spp + row.spp / 2,
+                    d[l],
+                ),
+            };
+            let f = runs.flags[x];
+            let measured = f & (flags::INVALID | flags::SATURATED) == 0;
+            let dark = s[l] < rad.min_amplitude_e;
+            raw[x] = if measured && !dark { code } else { 0 };
+            sigma[x] = if measured && !dark && code != 0 {
+                sd[l]
+            } else {
+                0.0
+            };
+            amplitude[x] = if measured { amp[l] as u16 } else { 0 };
+            let extra = if !measured {
+                0
+            } else if dark && f & BEYOND != 0 {
+                flags::INVALID | flags::OUTSIDE
+            } else if dark {
+                flags::INVALID
+            } else {
+                fe
+            };
+            runs.flags[x] = (f & !BEYOND) | extra;
+        }
+    }
 }
