@@ -584,6 +584,26 @@ impl RayGrid {
     }
 }
 
+/// Per tile of one hit buffer: whether it still holds exactly the static hits, so that
+/// [`Caster::cast_all`] into the same buffer can skip copying them again. Keep one per
+/// buffer, with that buffer only; it starts knowing nothing and forgets everything when the
+/// caster's static instances change.
+#[derive(Debug, Clone, Default)]
+pub struct TileCache {
+    holds_static: Vec<bool>,
+    epoch: u64,
+}
+
+impl TileCache {
+    fn reset_unless(&mut self, epoch: u64, tiles: usize) {
+        if self.epoch != epoch || self.holds_static.len() != tiles {
+            self.holds_static.clear();
+            self.holds_static.resize(tiles, false);
+            self.epoch = epoch;
+        }
+    }
+}
+
 /// The two-level caster. Meshes are fixed at construction; the static instances (the
 /// room) once with [`Caster::set_static`]; the moving instances every frame with
 /// [`Caster::prepare`].
@@ -603,7 +623,12 @@ pub struct Caster {
     tile_fill: Vec<u32>,
     /// Per prepared instance: its tile rectangle (x0, x1, y0, y1; exclusive ends).
     cover: Vec<[u32; 4]>,
+    /// Names this caster's current static hits for [`TileCache`]s (unique per process).
+    static_epoch: u64,
 }
+
+/// Source of [`Caster::static_epoch`]s; 0 is never issued, so a new cache knows nothing.
+static NEXT_STATIC_EPOCH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 #[inline]
 fn slab(lo: Vec3A, hi: Vec3A, origin: Vec3A, inv_dir: Vec3A) -> (f32, f32) {
@@ -640,6 +665,7 @@ impl Caster {
             tile_items: Vec::new(),
             tile_fill: vec![0; tiles],
             cover: Vec::new(),
+            static_epoch: NEXT_STATIC_EPOCH.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
     }
 
@@ -671,6 +697,7 @@ impl Caster {
             *h = this.trace_all(&this.statics, Vec3A::ZERO, dir, f32::INFINITY);
         });
         self.static_hits = hits;
+        self.static_epoch = NEXT_STATIC_EPOCH.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Sets this frame's moving instances: world bounds, nearest-first order, tile bins.
@@ -881,48 +908,83 @@ impl Caster {
     /// Casts every ray of the grid into `out` (one entry per ray, row-major by pixel, `spp`
     /// samples per pixel). Runs on the current rayon pool: tile rows are independent, so the
     /// result is the same on any number of threads. `out.len()` must equal the grid's.
-    pub fn cast_all(&self, out: &mut [Option<Hit>]) {
+    pub fn cast_all(&self, out: &mut [Option<Hit>], cache: &mut TileCache) {
         let g = &self.grid;
         let row_len = (g.width as usize) * (TILE as usize) * g.samples_per_pixel();
+        cache.reset_unless(self.static_epoch, (g.tiles_x * g.tiles_y) as usize);
         out.par_chunks_mut(row_len)
+            .zip(cache.holds_static.par_chunks_mut(g.tiles_x as usize))
             .enumerate()
-            .for_each(|(ty, chunk)| self.cast_tile_row(ty as u32, chunk));
+            .for_each(|(ty, (chunk, tiles))| self.cast_tile_row(ty as u32, chunk, Some(tiles)));
     }
 
-    /// [`Caster::cast_all`] on the calling thread only.
+    /// [`Caster::cast_all`] on the calling thread only, with nothing known of `out`.
     pub fn cast_all_serial(&self, out: &mut [Option<Hit>]) {
         let g = &self.grid;
         let row_len = (g.width as usize) * (TILE as usize) * g.samples_per_pixel();
         for (ty, chunk) in out.chunks_mut(row_len).enumerate() {
-            self.cast_tile_row(ty as u32, chunk);
+            self.cast_tile_row(ty as u32, chunk, None);
         }
     }
 
-    /// Casts the rays of tile row `ty` into `chunk` (that row's slice of the output).
-    fn cast_tile_row(&self, ty: u32, chunk: &mut [Option<Hit>]) {
+    /// Casts the rays of tile row `ty` into `chunk` (that row's slice of the output);
+    /// `holds_static`, when given, says per tile of the row whether `chunk` already holds
+    /// its static hits, and is kept up to date.
+    fn cast_tile_row(
+        &self,
+        ty: u32,
+        chunk: &mut [Option<Hit>],
+        mut holds_static: Option<&mut [bool]>,
+    ) {
         let g = &self.grid;
         let spp = g.samples_per_pixel();
         let w = g.width as usize;
         let y0 = ty * TILE;
         let y1 = (y0 + TILE).min(g.height);
-        // Per object: the triangle its last ray in this tile row ended on.
+        // Per object: the triangle its last ray in this tile row ended on. The rows run
+        // back and forth (boustrophedon) across the whole image, so each ray starts its
+        // walks from its neighbour's triangles.
         let mut hints = [u32::MAX; HINTS];
-        for tx in 0..g.tiles_x {
-            let t = (ty * g.tiles_x + tx) as usize;
-            let items =
-                &self.tile_items[self.tile_start[t] as usize..self.tile_start[t + 1] as usize];
-            let x0 = (tx * TILE) as usize;
-            let x1 = ((tx + 1) * TILE).min(g.width) as usize;
-            for y in y0..y1 {
-                let row = y as usize * w;
-                let local_row = (y - y0) as usize * w;
+        for (j, y) in (y0..y1).enumerate() {
+            let row = y as usize * w;
+            let local_row = (y - y0) as usize * w;
+            let forward = j % 2 == 0;
+            for k in 0..g.tiles_x {
+                let tx = if forward { k } else { g.tiles_x - 1 - k };
+                let t = (ty * g.tiles_x + tx) as usize;
+                let items =
+                    &self.tile_items[self.tile_start[t] as usize..self.tile_start[t + 1] as usize];
+                let x0 = (tx * TILE) as usize;
+                let x1 = ((tx + 1) * TILE).min(g.width) as usize;
+                let known = holds_static
+                    .as_deref()
+                    .and_then(|h| h.get(tx as usize))
+                    .copied();
                 if items.is_empty() {
-                    let (a, b) = ((local_row + x0) * spp, (local_row + x1) * spp);
-                    chunk[a..b]
-                        .copy_from_slice(&self.static_hits[(row + x0) * spp..(row + x1) * spp]);
+                    if known != Some(true) {
+                        let (a, b) = ((local_row + x0) * spp, (local_row + x1) * spp);
+                        chunk[a..b]
+                            .copy_from_slice(&self.static_hits[(row + x0) * spp..(row + x1) * spp]);
+                    }
+                    // Marked after the tile's last row.
+                    if y + 1 == y1 {
+                        if let Some(h) = holds_static
+                            .as_deref_mut()
+                            .and_then(|h| h.get_mut(tx as usize))
+                        {
+                            *h = true;
+                        }
+                    }
                     continue;
                 }
-                for x in x0..x1 {
+                if let Some(h) = holds_static
+                    .as_deref_mut()
+                    .and_then(|h| h.get_mut(tx as usize))
+                {
+                    *h = false;
+                }
+                for i in 0..x1 - x0 {
+                    let x = if forward { x0 + i } else { x1 - 1 - i };
                     for k in 0..spp {
                         let ray = (row + x) * spp + k;
                         let stat = self.static_hits[ray];

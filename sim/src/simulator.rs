@@ -9,7 +9,7 @@ use glam::Vec3;
 use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError};
 
 use crate::objects::Label;
-use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid};
+use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid, TileCache};
 use crate::scene::{Scene, SceneSpec};
 use crate::sensor::{SensorInputs, SensorModel, SensorOutputs};
 use crate::truth::{HandTruth, TouchPlane, Truth};
@@ -53,6 +53,8 @@ pub struct Simulator {
     hits: Vec<Option<Hit>>,
     /// The later phase images' hits, when staggered.
     phase_hits: Vec<Vec<Option<Hit>>>,
+    /// What each hit buffer still holds of the static hits: `hits`, then `phase_hits`.
+    tile_caches: [TileCache; 4],
     /// The bouncing wall, when multipath is on.
     multipath: Option<crate::sensor::multipath::MultipathWall>,
     albedo: Vec<f32>,
@@ -141,6 +143,7 @@ impl Simulator {
             instances: Vec::new(),
             hits,
             phase_hits,
+            tile_caches: Default::default(),
             multipath,
             albedo,
             outputs: SensorOutputs::default(),
@@ -212,13 +215,14 @@ impl Simulator {
             for k in 0..3 {
                 self.prepare_at(self.frame_time(i) as f32 + (k + 1) as f32 * dt);
                 let (caster, hits) = (&self.caster, &mut self.phase_hits[k]);
-                self.pool.install(|| caster.cast_all(hits));
+                let cache = &mut self.tile_caches[k + 1];
+                self.pool.install(|| caster.cast_all(hits, cache));
             }
         }
         self.prepare(i);
         let caster = &self.caster;
-        let hits = &mut self.hits;
-        self.pool.install(|| caster.cast_all(hits));
+        let (hits, cache) = (&mut self.hits, &mut self.tile_caches[0]);
+        self.pool.install(|| caster.cast_all(hits, cache));
         let phase_hits = match self.phase_hits.as_slice() {
             [a, b, c] => Some([a.as_slice(), b.as_slice(), c.as_slice()]),
             _ => None,

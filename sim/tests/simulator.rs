@@ -33,6 +33,34 @@ fn same_seed_same_bytes_on_one_and_two_threads() {
     }
 }
 
+/// A frame does not depend on which frames were rendered before it (the caster keeps what
+/// each buffer holds between frames, and the sensor its scratch).
+#[test]
+fn frames_are_the_same_in_any_order() {
+    let render = |order: &[u64]| {
+        let mut cfg = reference_config();
+        cfg.sensor = vts_sim::sensor::SensorModel::Physical(
+            vts_sim::sensor::Radiometry::for_profile(&cfg.profile),
+        );
+        cfg.threads = 1;
+        let mut sim = Simulator::new(cfg).expect("sim");
+        let mut out: Vec<_> = order
+            .iter()
+            .map(|&i| sim.render(i).expect("frame"))
+            .collect();
+        out.sort_by_key(|(f, _)| f.sequence);
+        out
+    };
+    let n = Simulator::new(reference_config())
+        .expect("sim")
+        .frame_count();
+    let forward: Vec<u64> = (0..n).step_by(5).collect();
+    let mut shuffled = forward.clone();
+    shuffled.reverse();
+    shuffled.swap(1, 4);
+    assert_eq!(render(&forward), render(&shuffled));
+}
+
 #[test]
 fn the_ideal_sensor_reports_the_fingertip_where_the_truth_puts_it() {
     let mut sim = Simulator::new(reference_config()).expect("sim");

@@ -20,9 +20,6 @@ use wide::{f32x8, i32x8};
 
 use super::{encode_distance, flags, PixelRays, PixelResult, Radiometry, AMPLITUDE_UNIT_E};
 
-/// An internal flag of [`measure_row`]'s first pass: some ray returned from beyond the window.
-const BEYOND: u8 = 0x80;
-
 /// The near and far edge of the gate window, metres.
 fn window(profile: &SensorProfile) -> (f32, f32) {
     match profile.encoding {
@@ -132,9 +129,9 @@ pub(super) fn measure_pixel(
 
 /// Scratch of a row, in row-long runs: first the noise, two standard normal draws a pixel
 /// (the first gate's for the whole row, then the second's), filled by the caller for both
-/// [`measure_row`] and [`measure_pixel`]; then [`measure_row`]'s charges Q1, Q2, the
-/// background E and one spare.
-pub(super) const ROW_RUNS: usize = 6;
+/// [`measure_row`] and [`measure_pixel`]; then [`measure_row`]'s own: the charges Q1, Q2,
+/// the background E, the pixel's [`State`] and its mixed flag, and one spare.
+pub(super) const ROW_RUNS: usize = 8;
 
 /// What [`measure_row`] reads of one row besides the scratch and the outputs.
 pub(super) struct RowInputs<'a> {
@@ -150,11 +147,31 @@ pub(super) struct RowInputs<'a> {
     pub centre_z: &'a [f32],
 }
 
+/// A pixel's outcome after its charges, as a lane value (f32, so the vector passes can
+/// compare it directly).
+#[derive(Clone, Copy)]
+enum State {
+    /// Charges to measure.
+    Measure = 0,
+    /// No ray returned.
+    NoReturn = 1,
+    /// A gate is over the full well.
+    Saturated = 2,
+    /// Charges to measure, and some ray returned from beyond the window.
+    MeasureBeyond = 3,
+}
+
+impl State {
+    fn lane(self) -> f32 {
+        self as u8 as f32
+    }
+}
+
 /// [`measure_pixel`] over one row, in two passes: first each pixel's charges and early
 /// outcome (no return, saturation); then the noise, depth, σ and encoding with no
-/// data-dependent branch, so it vectorises. Gives exactly [`measure_pixel`]'s results
-/// (checked by a proptest in `sensor`). `scratch` holds [`ROW_RUNS`] runs of the row's
-/// width; `flags_out` receives the flags.
+/// data-dependent branch, [`LANES`] pixels at a time. Gives exactly [`measure_pixel`]'s
+/// results (checked by a proptest in `sensor`). `scratch` holds [`ROW_RUNS`] runs of the
+/// row's width, the noise filled.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn measure_row(
     profile: &SensorProfile,
@@ -171,15 +188,18 @@ pub(super) fn measure_row(
     let (n2, rest) = rest.split_at_mut(w);
     let (q1, rest) = rest.split_at_mut(w);
     let (q2, rest) = rest.split_at_mut(w);
-    let (e, spare) = rest.split_at_mut(w);
+    let (e, rest) = rest.split_at_mut(w);
+    let (state, rest) = rest.split_at_mut(w);
+    let (mixed, spare) = rest.split_at_mut(w);
     let mut runs = Runs {
         q1,
         q2,
         e,
         n1,
         n2,
+        state,
+        mixed,
         spare,
-        flags: flags_out,
     };
     // A constant ray count lets the per-ray divisions by it fold away.
     match row.spp {
@@ -187,7 +207,7 @@ pub(super) fn measure_row(
         4 => gather(profile, rad, row, 4, &mut runs),
         n => gather(profile, rad, row, n, &mut runs),
     }
-    finish(profile, rad, row, &mut runs, raw, amplitude, sigma);
+    finish(profile, rad, row, &runs, raw, amplitude, sigma, flags_out);
 }
 
 /// One row's runs of [`measure_row`]'s scratch.
@@ -198,13 +218,15 @@ struct Runs<'a> {
     /// The row's noise: standard normal draws for the first and the second gate.
     n1: &'a [f32],
     n2: &'a [f32],
+    /// [`State`] lane values.
+    state: &'a mut [f32],
+    /// [`flags::MIXED`] or 0.
+    mixed: &'a mut [f32],
     /// Room for one more input of the first pass.
     spare: &'a mut [f32],
-    /// Flags so far (and [`BEYOND`]); the final flags after [`finish`].
-    flags: &'a mut [u8],
 }
 
-/// First pass: charges, early outcomes and noise draws.
+/// First pass for several rays a pixel, one pixel at a time.
 #[inline(always)]
 fn gather(profile: &SensorProfile, rad: &Radiometry, row: &RowInputs, spp: usize, runs: &mut Runs) {
     let (near, far) = window(profile);
@@ -220,49 +242,56 @@ fn gather(profile: &SensorProfile, rad: &Radiometry, row: &RowInputs, spp: usize
             multipath: None,
         };
         let c = charges(&rays, rad, near, span);
-        let mut f = if rays.mixed() { flags::MIXED } else { 0 };
-        if !c.any {
-            f |= flags::INVALID;
+        runs.mixed[x] = if rays.mixed() {
+            flags::MIXED as f32
+        } else {
+            0.0
+        };
+        runs.state[x] = if !c.any {
+            State::NoReturn
         } else if c.q1 + c.e > rad.full_well_e || c.q2 + c.e > rad.full_well_e {
-            f |= flags::SATURATED;
+            State::Saturated
         } else if c.beyond {
-            f |= BEYOND;
+            State::MeasureBeyond
+        } else {
+            State::Measure
         }
-        runs.q1[x] = c.q1;
-        runs.q2[x] = c.q2;
-        runs.e[x] = c.e;
-        runs.flags[x] = f;
+        .lane();
+        (runs.q1[x], runs.q2[x], runs.e[x]) = (c.q1, c.q2, c.e);
     }
 }
 
-/// [`gather`] for one ray a pixel (never mixed), the charges [`LANES`] pixels at a time:
-/// first each pixel's distance, albedo, incidence cosine and falloff into the runs (a
-/// pixel with no return as albedo 0 at the near edge, which leaves only the dark current),
-/// then the charges in place, then the early outcomes and noise draws pixel by pixel.
+/// First pass for one ray a pixel (never mixed), the charges [`LANES`] pixels at a time:
+/// first each pixel's distance, albedo, incidence cosine and falloff into the runs (a pixel
+/// with no return as albedo 0 at the near edge, which leaves only the dark current), then
+/// the charges and outcomes in place.
 fn gather_one_ray(profile: &SensorProfile, rad: &Radiometry, row: &RowInputs, runs: &mut Runs) {
     let w = runs.q1.len();
     let (near, far) = window(profile);
     let span = far - near;
-    // Inputs, parked in the runs they will be replaced by (the falloff in the spare).
+    // Inputs, parked in the runs they will be replaced by (the falloff in the spare, and
+    // whether the ray returned in the state).
     let (dist, alb, cos) = (&mut *runs.q1, &mut *runs.q2, &mut *runs.e);
-    let fall = &mut *runs.spare;
+    let (fall, ret) = (&mut *runs.spare, &mut *runs.state);
     for (x, h) in row.hits.iter().enumerate().take(w) {
         let ray = row.first_ray + x;
-        (dist[x], alb[x], cos[x], fall[x]) = match h {
+        (dist[x], alb[x], cos[x], fall[x], ret[x]) = match h {
             Some(h) => (
                 h.distance,
                 row.albedo.get(h.object as usize).copied().unwrap_or(0.5),
                 -h.normal.dot(row.grid.dir(ray)),
-                row.falloff[ray],
+                row.falloff.get(ray).copied().unwrap_or(0.0),
+                1.0,
             ),
-            None => (near, 0.0, 0.0, 0.0),
+            None => (near, 0.0, 0.0, 0.0, 0.0),
         };
-        runs.flags[x] = if h.is_some() { 0 } else { flags::INVALID };
     }
+    runs.mixed.fill(0.0);
     let splat = f32x8::splat;
     for x0 in (0..w).step_by(LANES) {
         let (d, albedo) = (lanes(runs.q1, x0), lanes(runs.q2, x0));
         let (c, falloff) = (lanes(runs.e, x0), lanes(runs.spare, x0));
+        let returned = lanes(runs.state, x0).simd_eq(splat(1.0));
         // `Radiometry::amplitude` and `charges`, in their order of operations.
         let r2 = (d * d).max(splat(1e-6));
         let a = splat(rad.signal_at_1m_e) * albedo * c.max(splat(0.0)) / r2 * falloff;
@@ -276,21 +305,34 @@ fn gather_one_ray(profile: &SensorProfile, rad: &Radiometry, row: &RowInputs, ru
         );
         let q2 = inside.select(splat(0.0) + a * f, splat(0.0));
         let full = splat(rad.full_well_e);
-        let saturated = ((q1 + e).simd_gt(full) | (q2 + e).simd_gt(full)).to_array();
-        let beyond = (!(before | inside)).to_array();
-        let (q1, q2, e) = (q1.to_array(), q2.to_array(), e.to_array());
-        for l in 0..LANES.min(w - x0) {
-            let x = x0 + l;
-            (runs.q1[x], runs.q2[x], runs.e[x]) = (q1[l], q2[l], e[l]);
-            if runs.flags[x] == 0 {
-                runs.flags[x] = if saturated[l].to_bits() != 0 {
-                    flags::SATURATED
-                } else if beyond[l].to_bits() != 0 {
-                    BEYOND
-                } else {
-                    0
-                };
-            }
+        let saturated = (q1 + e).simd_gt(full) | (q2 + e).simd_gt(full);
+        let beyond = !(before | inside);
+        let state = returned.select(
+            saturated.select(
+                splat(State::Saturated.lane()),
+                beyond.select(
+                    splat(State::MeasureBeyond.lane()),
+                    splat(State::Measure.lane()),
+                ),
+            ),
+            splat(State::NoReturn.lane()),
+        );
+        store(q1, runs.q1, x0);
+        store(q2, runs.q2, x0);
+        store(e, runs.e, x0);
+        store(state, runs.state, x0);
+    }
+}
+
+/// Stores `v` at `out[x0..]`, as many lanes as fit.
+#[inline(always)]
+fn store(v: f32x8, out: &mut [f32], x0: usize) {
+    let v = v.to_array();
+    match out.get_mut(x0..x0 + LANES) {
+        Some(group) => group.copy_from_slice(&v),
+        None => {
+            let n = out.len().saturating_sub(x0);
+            out[x0..].copy_from_slice(&v[..n]);
         }
     }
 }
@@ -298,26 +340,35 @@ fn gather_one_ray(profile: &SensorProfile, rad: &Radiometry, row: &RowInputs, ru
 /// `v[x0..]`'s first [`LANES`] values, zero-padded.
 #[inline(always)]
 fn lanes(v: &[f32], x0: usize) -> f32x8 {
+    // A whole group loads directly; a copy into a stack array would stall the load.
+    if let Some(group) = v
+        .get(x0..x0 + LANES)
+        .and_then(|g| <[f32; LANES]>::try_from(g).ok())
+    {
+        return f32x8::from(group);
+    }
     let mut a = [0.0f32; LANES];
-    let n = (v.len() - x0).min(LANES);
+    let n = v.len().saturating_sub(x0).min(LANES);
     a[..n].copy_from_slice(&v[x0..x0 + n]);
     f32x8::from(a)
 }
 
-/// Lanes of [`finish`]'s vectors.
+/// Lanes of the vector passes.
 const LANES: usize = 8;
 
-/// Second pass, [`LANES`] pixels at a time: noisy charges, depth, σ, amplitude and (for
-/// 8-bit codes) the code for every pixel, then per pixel the outcome kept where the first
-/// pass measured. The last, partial group runs on zero-padded copies.
+/// Second pass, [`LANES`] pixels at a time: noisy charges, depth, σ, amplitude, the code
+/// (8-bit codes in the lanes; 16-bit units through [`encode_distance`]) and the flags, kept
+/// by the first pass's [`State`]. The last, partial group runs on zero-padded copies.
+#[allow(clippy::too_many_arguments)]
 fn finish(
     profile: &SensorProfile,
     rad: &Radiometry,
     row: &RowInputs,
-    runs: &mut Runs,
+    runs: &Runs,
     raw: &mut [u16],
     amplitude: &mut [u16],
     sigma: &mut [f32],
+    flags_out: &mut [u8],
 ) {
     let w = raw.len();
     let (near, far) = window(profile);
@@ -330,10 +381,12 @@ fn finish(
     let (win_near, win_far, step) =
         codes8.map_or((0.0, 0.0, 1.0), |c| (c.near_m, c.far_m, c.step_m()));
     let splat = f32x8::splat;
+    let zero = splat(0.0);
+    let lane = |s: State| splat(s.lane());
+    let flag = |f: u8| splat(f as f32);
     for x0 in (0..w).step_by(LANES) {
         let (q1, q2, e) = (lanes(runs.q1, x0), lanes(runs.q2, x0), lanes(runs.e, x0));
         let (n1, n2) = (lanes(runs.n1, x0), lanes(runs.n2, x0));
-        let cz = lanes(row.centre_z, x0);
         let (v1, v2) = (q1 + splat(2.0) * e, q2 + splat(2.0) * e);
         let m1 = q1 + v1.sqrt() * n1;
         let m2 = q2 + v2.sqrt() * n2;
@@ -342,56 +395,73 @@ fn finish(
         let ratio = m2 / s;
         let ratio = ratio
             .is_nan()
-            .select(ratio, ratio.max(splat(0.0)).min(splat(1.0)));
+            .select(ratio, ratio.max(zero).min(splat(1.0)));
         let d = splat(near) + splat(span) * ratio;
         let total = q1 + q2;
         let sd =
             splat(span) * (q1 * q1 * v2 + q2 * q2 * v1).sqrt() / (total * total).max(splat(1e-6));
-        // `encode_distance` with `DepthEncoding::encode` for 8-bit codes.
-        let in_range =
-            d.simd_ge(splat(profile.min_range_m)) & d.simd_le(splat(profile.max_range_m));
-        let dz = if kind_z { d * cz } else { d };
-        let in_window = in_range & dz.simd_ge(splat(win_near)) & dz.simd_le(splat(win_far));
-        let steps = ((dz - splat(win_near)) / splat(step) + splat(0.5)).trunc_int();
-        let code = (i32x8::splat(255) - steps)
-            .max(i32x8::splat(1))
-            .min(i32x8::splat(255));
-        let amp = s.max(splat(0.0)) / splat(AMPLITUDE_UNIT_E) + splat(0.5);
-        let amp = amp.min(splat(u16::MAX as f32)).trunc_int();
-        let (d, s, sd) = (d.to_array(), s.to_array(), sd.to_array());
-        let (in_window, code, amp) = (in_window.to_array(), code.to_array(), amp.to_array());
-        for l in 0..LANES.min(w - x0) {
-            let x = x0 + l;
-            let (code, fe) = match codes8 {
-                Some(_) if in_window[l].to_bits() != 0 => (code[l] as u16, 0),
-                Some(_) => (0, flags::OUTSIDE),
-                None => encode_distance(
-                    profile,
-                    row.grid,
-                    row.first_ray + x * row.spp + row.spp / 2,
-                    d[l],
+        let n = LANES.min(w - x0);
+        let code = match codes8 {
+            // `encode_distance` with `DepthEncoding::encode` for 8-bit codes.
+            Some(_) => {
+                let in_range =
+                    d.simd_ge(splat(profile.min_range_m)) & d.simd_le(splat(profile.max_range_m));
+                let dz = if kind_z {
+                    d * lanes(row.centre_z, x0)
+                } else {
+                    d
+                };
+                let in_window = in_range & dz.simd_ge(splat(win_near)) & dz.simd_le(splat(win_far));
+                let steps = ((dz - splat(win_near)) / splat(step) + splat(0.5)).trunc_int();
+                let code = (i32x8::splat(255) - steps)
+                    .max(i32x8::splat(1))
+                    .min(i32x8::splat(255));
+                in_window.select(code.round_float(), zero)
+            }
+            None => {
+                let d = d.to_array();
+                let mut c = [0.0f32; LANES];
+                for (l, c) in c.iter_mut().enumerate().take(n) {
+                    let ray = row.first_ray + (x0 + l) * row.spp + row.spp / 2;
+                    *c = encode_distance(profile, row.grid, ray, d[l]).0 as f32;
+                }
+                f32x8::from(c)
+            }
+        };
+        let amp = s.max(zero) / splat(AMPLITUDE_UNIT_E) + splat(0.5);
+        let amp = amp.min(splat(u16::MAX as f32)).trunc_int().round_float();
+        let state = lanes(runs.state, x0);
+        let beyond = state.simd_eq(lane(State::MeasureBeyond));
+        let measured = state.simd_eq(lane(State::Measure)) | beyond;
+        let dark = s.simd_lt(splat(rad.min_amplitude_e));
+        let coded = code.simd_ne(zero);
+        let reported = measured & !dark;
+        store((reported & coded).select(sd, zero), sigma, x0);
+        // Whole numbers within u16 / u8 range by construction: truncation is exact. Flag
+        // bits are disjoint, so + is |.
+        let raw_v = reported.select(code, zero).fast_trunc_int().to_array();
+        let amp_v = measured.select(amp, zero).fast_trunc_int().to_array();
+        let outcome = measured.select(
+            dark.select(
+                beyond.select(
+                    flag(flags::INVALID) + flag(flags::OUTSIDE),
+                    flag(flags::INVALID),
                 ),
-            };
-            let f = runs.flags[x];
-            let measured = f & (flags::INVALID | flags::SATURATED) == 0;
-            let dark = s[l] < rad.min_amplitude_e;
-            raw[x] = if measured && !dark { code } else { 0 };
-            sigma[x] = if measured && !dark && code != 0 {
-                sd[l]
-            } else {
-                0.0
-            };
-            amplitude[x] = if measured { amp[l] as u16 } else { 0 };
-            let extra = if !measured {
-                0
-            } else if dark && f & BEYOND != 0 {
-                flags::INVALID | flags::OUTSIDE
-            } else if dark {
-                flags::INVALID
-            } else {
-                fe
-            };
-            runs.flags[x] = (f & !BEYOND) | extra;
+                coded.select(zero, flag(flags::OUTSIDE)),
+            ),
+            state
+                .simd_eq(lane(State::Saturated))
+                .select(flag(flags::SATURATED), flag(flags::INVALID)),
+        );
+        let flags_v = (lanes(runs.mixed, x0) + outcome)
+            .fast_trunc_int()
+            .to_array();
+        let outs = raw[x0..]
+            .iter_mut()
+            .zip(&mut amplitude[x0..])
+            .zip(&mut flags_out[x0..]);
+        for (l, ((r, a), f)) in outs.take(LANES).enumerate() {
+            (*r, *a, *f) = (raw_v[l] as u16, amp_v[l] as u16, flags_v[l] as u8);
         }
     }
 }
