@@ -206,13 +206,6 @@ impl BlasMesh {
             let h = -eo.w;
             let q = eo * nd + ed * h;
             let worst = q.max_element();
-            let edge = if q.x == worst {
-                0
-            } else if q.y == worst {
-                1
-            } else {
-                2
-            };
             if worst <= 0.0 {
                 let t = h / nd;
                 return if !(t > 0.0 && t.is_finite()) {
@@ -227,6 +220,10 @@ impl BlasMesh {
                 // Too close to an edge to trust the sign: let the BVH decide.
                 return Walk::GiveUp(cur);
             }
+            // The most violated edge, the first of any ties (without a data-dependent branch).
+            let edge = ((q.cmpeq(glam::Vec4::splat(worst)).bitmask() & 7).trailing_zeros()
+                as usize)
+                .min(2);
             prev = cur;
             cur = w.next[edge];
         }

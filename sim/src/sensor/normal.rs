@@ -209,7 +209,10 @@ mod tests {
             / n as f64;
         let pdf = (-0.5 * R * R).exp() / (2.0 * std::f64::consts::PI).sqrt();
         let expected = pdf / (1.0 - phi(R)) - R;
-        assert!((excess - expected).abs() < 0.01, "mean excess {excess} against {expected}");
+        assert!(
+            (excess - expected).abs() < 0.01,
+            "mean excess {excess} against {expected}"
+        );
     }
 
     #[test]
