@@ -8,6 +8,7 @@
 //! [`run`](run::run). The `vts` binary is the command line over these.
 #![deny(missing_docs)]
 
+pub mod cloud;
 pub mod evaluate;
 pub mod generate;
 pub mod report;

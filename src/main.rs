@@ -70,6 +70,26 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Back-project one frame of a recording into a PLY point cloud (camera frame, metres).
+    Cloud {
+        /// The recording folder.
+        recording: PathBuf,
+        /// The frame's index in the recording (0 is the first).
+        #[arg(long, default_value_t = 0)]
+        frame: usize,
+        /// The PLY file to write.
+        #[arg(long, default_value = "cloud.ply")]
+        out: PathBuf,
+        /// ASCII PLY instead of binary little-endian.
+        #[arg(long)]
+        ascii: bool,
+        /// Only the pixels the tracker segments as hands.
+        #[arg(long)]
+        hands: bool,
+        /// Tracker settings for `--hands` (TOML), as for `vts track`.
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
     /// Score tracks against a recording's ground truth.
     Score {
         /// The recording folder (with `truth.jsonl` and `scenario.toml`).
@@ -412,6 +432,31 @@ fn main() -> anyhow::Result<()> {
                 s.touch_downs,
                 s.out.display()
             );
+        }
+        Command::Cloud {
+            recording,
+            frame,
+            out,
+            ascii,
+            hands,
+            config,
+        } => {
+            let cfg = match hands {
+                true => Some(vts::track::config_for_recording(
+                    &recording,
+                    config.as_deref(),
+                )?),
+                false => None,
+            };
+            let format = if ascii {
+                vts_camera::PlyFormat::Ascii
+            } else {
+                vts_camera::PlyFormat::BinaryLittleEndian
+            };
+            let n = vts::cloud::write_cloud(&recording, frame, cfg, &out, format).with_context(
+                || format!("point cloud of frame {frame} of {}", recording.display()),
+            )?;
+            println!("wrote {n} points to {}", out.display());
         }
         Command::Score {
             recording,

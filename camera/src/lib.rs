@@ -17,6 +17,7 @@
 //! ([`DepthKind`]), and [`Intrinsics::point_from_depth`] honours it.
 #![deny(missing_docs)]
 
+pub mod cloud;
 mod error;
 mod frame;
 mod intrinsics;
@@ -24,6 +25,7 @@ mod profile;
 pub mod recording;
 mod source;
 
+pub use cloud::{PlyFormat, PointCloud};
 pub use error::{CameraError, SourceError};
 pub use frame::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, DepthWindow};
 pub use intrinsics::{Distortion, Intrinsics};
