@@ -9,6 +9,7 @@ use vts_sim::{Simulator, Truth};
 use vts_tracker::touch::ScreenMap;
 use vts_tracker::{Output, Tracker, TrackerConfig};
 
+use crate::interact::InteractionScore;
 use crate::scenario::Scenario;
 use crate::score::{score, Metrics, ScoreConfig};
 use crate::HarnessError;
@@ -28,8 +29,28 @@ pub struct Check {
     pub pass: bool,
 }
 
-/// The value an `[expect]` key bounds.
-pub fn metric_for(key: &str, m: &Metrics) -> Option<f64> {
+/// Whether an `[expect]` key bounds the interaction run (and needs `[interaction]`).
+pub fn is_interaction_key(key: &str) -> bool {
+    matches!(
+        key,
+        "phone_turn_deg_min"
+            | "box_drop_mm_min"
+            | "phone_angle_error_rms_deg_max"
+            | "box_error_rms_mm_max"
+    )
+}
+
+/// The value an `[expect]` key bounds; interaction keys read `interaction`.
+pub fn metric_for(key: &str, m: &Metrics, interaction: Option<&InteractionScore>) -> Option<f64> {
+    if is_interaction_key(key) {
+        let i = interaction?;
+        return Some(match key {
+            "phone_turn_deg_min" => i.tracked.phone_turn_deg as f64,
+            "box_drop_mm_min" => i.tracked.box_drop_m as f64 * 1000.0,
+            "phone_angle_error_rms_deg_max" => i.phone_angle_error_rms_deg as f64,
+            _ => i.box_position_error_rms_mm as f64,
+        });
+    }
     match key {
         "recall_min" => m.recall,
         "mota_min" => m.mota,
@@ -48,13 +69,18 @@ pub fn metric_for(key: &str, m: &Metrics) -> Option<f64> {
     }
 }
 
-/// Checks `metrics` against the scenario's `[expect]` bounds.
-pub fn check(sc: &Scenario, metrics: &Metrics) -> Vec<Check> {
+/// Checks `metrics` (and the interaction score, when the scenario has one) against the
+/// scenario's `[expect]` bounds.
+pub fn check(
+    sc: &Scenario,
+    metrics: &Metrics,
+    interaction: Option<&InteractionScore>,
+) -> Vec<Check> {
     sc.expect
         .bounds()
         .into_iter()
         .map(|(key, bound, minimum)| {
-            let measured = metric_for(key, metrics);
+            let measured = metric_for(key, metrics, interaction);
             let pass = measured.is_some_and(|v| {
                 if minimum {
                     v >= bound - 1e-9
@@ -134,6 +160,8 @@ pub struct ScenarioResult {
     pub metrics: Metrics,
     /// Its `[expect]` checks.
     pub checks: Vec<Check>,
+    /// The interaction runs, when the scenario has an `[interaction]` section.
+    pub interaction: Option<InteractionScore>,
 }
 
 impl ScenarioResult {
@@ -160,10 +188,15 @@ pub fn result_of(
         p.fps,
         &ScoreConfig::default(),
     );
+    let interaction = sc
+        .interaction
+        .as_ref()
+        .map(|spec| crate::interact::score(spec, &sim.truth, outputs, p.fps));
     ScenarioResult {
         name: sc.name.clone(),
-        checks: check(sc, &metrics),
+        checks: check(sc, &metrics, interaction.as_ref()),
         metrics,
+        interaction,
     }
 }
 

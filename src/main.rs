@@ -6,7 +6,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
 use vts::evaluate::{self, ScenarioResult};
-use vts::scenario::{Scenario, DEFAULT_NAME, DEFAULT_SCENARIO};
+use vts::scenario::{Scenario, DEFAULT_NAME, DEFAULT_SCENARIO, INTERACT_NAME, INTERACT_SCENARIO};
 use vts_tracker::TrackerConfig;
 
 #[derive(Parser)]
@@ -67,6 +67,22 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
         /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The paper's 3D mode: the tracked hands turn a phone on a hinge and push a box in a
+    /// rapier3d world; scored against the same world driven by the true hands.
+    Interact {
+        /// The scenario (with an `[interaction]` section); the built-in sweep-and-push when
+        /// omitted.
+        scenario: Option<PathBuf>,
+        /// The output folder.
+        #[arg(long, default_value = "vts-interact")]
+        out: PathBuf,
+        /// Tracker settings laid under the scenario's: `default`, `paper` or a TOML file.
+        #[arg(long, default_value = "default")]
+        config: String,
+        /// No progress bars.
         #[arg(long)]
         quiet: bool,
     },
@@ -148,13 +164,20 @@ fn progress_bar(quiet: bool, what: &str) -> anyhow::Result<indicatif::ProgressBa
 }
 
 fn load_scenario(path: Option<&Path>) -> anyhow::Result<(Scenario, String, String)> {
+    load_scenario_or(path, (DEFAULT_SCENARIO, DEFAULT_NAME))
+}
+
+fn load_scenario_or(
+    path: Option<&Path>,
+    (default_text, default_name): (&str, &str),
+) -> anyhow::Result<(Scenario, String, String)> {
     let (text, origin) = match path {
         Some(path) => (
             std::fs::read_to_string(path)
                 .with_context(|| format!("reading scenario {}", path.display()))?,
             path.display().to_string(),
         ),
-        None => (DEFAULT_SCENARIO.to_string(), DEFAULT_NAME.to_string()),
+        None => (default_text.to_string(), default_name.to_string()),
     };
     let sc = Scenario::parse(&text, &origin)?;
     Ok((sc, text, origin))
@@ -228,13 +251,12 @@ fn write_json_atomic(path: &Path, value: &impl serde::Serialize) -> anyhow::Resu
 }
 
 fn run(
-    scenario: Option<&Path>,
+    (sc, text, origin): (Scenario, String, String),
     out: &Path,
     config: &str,
     threads: usize,
     quiet: bool,
 ) -> anyhow::Result<()> {
-    let (sc, text, origin) = load_scenario(scenario)?;
     let base = named_config(config)?;
     let bar = progress_bar(quiet, &format!("running {}", sc.name))?;
     let started = std::time::Instant::now();
@@ -252,6 +274,9 @@ fn run(
         started.elapsed().as_secs_f64()
     );
     print_metrics(&r.metrics);
+    if let Some(i) = &r.interaction {
+        print_interaction(i);
+    }
     if !r.checks.is_empty() {
         let ok = r.checks.iter().filter(|c| c.pass).count();
         println!("\n[expect]: {ok} of {} bounds met", r.checks.len());
@@ -270,6 +295,33 @@ fn run(
         println!("{note}");
     }
     Ok(())
+}
+
+fn print_interaction(i: &vts::interact::InteractionScore) {
+    println!("\n| interaction | driven by the truth | driven by the tracker |\n|---|---|---|");
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    println!(
+        "| phone turned | {:.0}° ({}) | {:.0}° ({}) |",
+        i.truth.phone_turn_deg,
+        yes(i.truth.phone_turned()),
+        i.tracked.phone_turn_deg,
+        yes(i.tracked.phone_turned())
+    );
+    println!(
+        "| box dropped | {:.0} mm ({}) | {:.0} mm ({}) |",
+        i.truth.box_drop_m * 1000.0,
+        yes(i.truth.box_pushed_off()),
+        i.tracked.box_drop_m * 1000.0,
+        yes(i.tracked.box_pushed_off())
+    );
+    println!(
+        "\nphone angle, tracked − truth: RMS {:.1}°, max {:.1}°; box position: RMS {:.0} mm, max {:.0} mm; outcomes {}",
+        i.phone_angle_error_rms_deg,
+        i.phone_angle_error_max_deg,
+        i.box_position_error_rms_mm,
+        i.box_position_error_max_mm,
+        if i.outcomes_agree { "agree" } else { "differ" }
+    );
 }
 
 fn regress(dir: &Path, config: &str, only: Option<&str>) -> anyhow::Result<()> {
@@ -386,7 +438,28 @@ fn main() -> anyhow::Result<()> {
             config,
             threads,
             quiet,
-        } => run(scenario.as_deref(), &out, &config, threads, quiet)?,
+        } => run(
+            load_scenario(scenario.as_deref())?,
+            &out,
+            &config,
+            threads,
+            quiet,
+        )?,
+        Command::Interact {
+            scenario,
+            out,
+            config,
+            quiet,
+        } => {
+            let loaded = load_scenario_or(scenario.as_deref(), (INTERACT_SCENARIO, INTERACT_NAME))?;
+            if loaded.0.interaction.is_none() {
+                anyhow::bail!(
+                    "{}: no [interaction] section; vts interact needs one (see scenarios/README.md)",
+                    loaded.2
+                );
+            }
+            run(loaded, &out, &config, 0, quiet)?
+        }
         Command::Generate {
             scenario,
             out,

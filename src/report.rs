@@ -365,7 +365,7 @@ fn touch_timeline(
 }
 
 /// False colour for a depth in metres over `[near, far]`: near red, far blue, none black.
-fn false_colour(m: Option<f32>, near: f32, far: f32) -> Rgba<u8> {
+pub(crate) fn false_colour(m: Option<f32>, near: f32, far: f32) -> Rgba<u8> {
     let Some(m) = m else {
         return Rgba([0, 0, 0, 255]);
     };

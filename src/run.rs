@@ -7,6 +7,7 @@
 //!   tracks.jsonl      what `vts track` writes
 //!   metrics.json      the metrics (see `crate::score`) and the scenario's [expect] checks
 //!   trajectories.png, error.png, touch.png, overlay.gif   (see `crate::report`)
+//!   interaction.json, interaction.gif   with an `[interaction]` (see `crate::interact`)
 //! ```
 //!
 //! The folder is built under a hidden name beside `OUT` and renamed into place when
@@ -34,6 +35,8 @@ pub struct RunSummary {
     pub files: Vec<PathBuf>,
     /// Why plots were skipped, if they were.
     pub note: Option<String>,
+    /// The interaction runs, when the scenario has an `[interaction]` section.
+    pub interaction: Option<crate::interact::InteractionScore>,
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HarnessError + '_ {
@@ -81,10 +84,25 @@ pub fn run(
         p.fps,
         &ScoreConfig::default(),
     );
-    let checks = evaluate::check(sc, &metrics);
+    let interaction = sc
+        .interaction
+        .as_ref()
+        .map(|spec| crate::interact::score(spec, &truth, &outputs, p.fps));
+    let checks = evaluate::check(sc, &metrics, interaction.as_ref());
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "scenario": sc.name,
         "metrics": metrics,
+        "interaction": interaction.as_ref().map(|i| serde_json::json!({
+            "phone_turn_deg": { "truth": i.truth.phone_turn_deg, "tracked": i.tracked.phone_turn_deg },
+            "box_drop_mm": { "truth": i.truth.box_drop_m * 1000.0, "tracked": i.tracked.box_drop_m * 1000.0 },
+            "phone_turned": { "truth": i.truth.phone_turned(), "tracked": i.tracked.phone_turned() },
+            "box_pushed_off": { "truth": i.truth.box_pushed_off(), "tracked": i.tracked.box_pushed_off() },
+            "phone_angle_error_rms_deg": i.phone_angle_error_rms_deg,
+            "phone_angle_error_max_deg": i.phone_angle_error_max_deg,
+            "box_error_rms_mm": i.box_position_error_rms_mm,
+            "box_error_max_mm": i.box_position_error_max_mm,
+            "outcomes_agree": i.outcomes_agree,
+        })),
         "checks": checks,
     }))
     .map_err(|e| HarnessError::Io {
@@ -97,8 +115,23 @@ pub fn run(
         p.min_range_m,
         (cfg.key_window_mm().1 / 1000.0).min(p.max_range_m),
     );
-    let (files, note) =
+    let (mut files, note) =
         crate::report::write_report(&staging, &rec, &truth, &outputs, p.fps, window)?;
+    if let (Some(spec), Some(score)) = (&sc.interaction, &interaction) {
+        let states = staging.join("interaction.json");
+        let json = serde_json::to_string(&serde_json::json!({
+            "truth": score.truth.states,
+            "tracked": score.tracked.states,
+        }))
+        .map_err(|e| HarnessError::Io {
+            path: states.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        std::fs::write(&states, json).map_err(io(&states))?;
+        let gif = staging.join("interaction.gif");
+        crate::interact::view::write_gif(&gif, &rec, &spec.layout, score, window)?;
+        files.extend([states, gif]);
+    }
     vts_camera::recording::replace_dir(&staging, out)?;
     let files = files
         .iter()
@@ -110,5 +143,6 @@ pub fn run(
         checks,
         files,
         note,
+        interaction,
     })
 }

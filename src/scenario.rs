@@ -22,6 +22,12 @@ pub const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
 /// How the built-in default is named in messages.
 pub const DEFAULT_NAME: &str = "<built-in default scenario>";
 
+/// The built-in interaction scenario, `vts interact`'s default (`scenarios/interact-sweep-push.toml`).
+pub const INTERACT_SCENARIO: &str = include_str!("../scenarios/interact-sweep-push.toml");
+
+/// How errors name the built-in interaction scenario.
+pub const INTERACT_NAME: &str = "<built-in interaction scenario>";
+
 /// The sensor section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -112,6 +118,9 @@ pub struct Scenario {
     /// planes come from `[touch]`). Checked at parse time.
     #[serde(default)]
     pub tracker: Option<toml::Table>,
+    /// The 3D-interaction world the tracked hands drive (`crate::interact`), if any.
+    #[serde(default)]
+    pub interaction: Option<crate::interact::InteractionSpec>,
     /// The metrics this scenario must meet.
     #[serde(default)]
     pub expect: Expect,
@@ -149,6 +158,14 @@ pub struct Expect {
     pub jitter_px_max: Option<f64>,
     /// Largest lag on fast motion, frames.
     pub lag_frames_max: Option<f64>,
+    /// Least turn of the phone in the tracker-driven interaction run, degrees.
+    pub phone_turn_deg_min: Option<f64>,
+    /// Least drop of the box's centre in the tracker-driven run, mm (over 100: off the table).
+    pub box_drop_mm_min: Option<f64>,
+    /// Most RMS difference of the phone's angle, tracker- against truth-driven, degrees.
+    pub phone_angle_error_rms_deg_max: Option<f64>,
+    /// Most RMS distance between the two runs' box centres, mm.
+    pub box_error_rms_mm_max: Option<f64>,
 }
 
 impl Expect {
@@ -185,6 +202,14 @@ impl Expect {
             ),
             ("jitter_px_max", self.jitter_px_max, false),
             ("lag_frames_max", self.lag_frames_max, false),
+            ("phone_turn_deg_min", self.phone_turn_deg_min, true),
+            ("box_drop_mm_min", self.box_drop_mm_min, true),
+            (
+                "phone_angle_error_rms_deg_max",
+                self.phone_angle_error_rms_deg_max,
+                false,
+            ),
+            ("box_error_rms_mm_max", self.box_error_rms_mm_max, false),
         ];
         all.into_iter()
             .filter_map(|(k, v, min)| v.map(|v| (k, v, min)))
@@ -449,6 +474,21 @@ impl Scenario {
                 return nth_err(text, origin, "[[props]]", i, format!("prop {}: {e}", i + 1));
             }
         }
+        if let Some(spec) = &self.interaction {
+            if let Err(e) = spec.validate() {
+                return err("[interaction]", format!("[interaction]: {e}"));
+            }
+        } else if let Some((key, _, _)) = self
+            .expect
+            .bounds()
+            .into_iter()
+            .find(|(k, _, _)| crate::evaluate::is_interaction_key(k))
+        {
+            return err(
+                key,
+                format!("{key} bounds the interaction run; expected an [interaction] section"),
+            );
+        }
         let mut gesture_index = 0;
         for (i, person) in self.people.iter().enumerate() {
             let who = format!("person {}", i + 1);
@@ -512,7 +552,9 @@ impl Scenario {
             if !(v.is_finite() && v >= 0.0) {
                 return err(key, format!("{key} = {v}; expected a finite bound >= 0"));
             }
-            let fraction = key.ends_with("_min") && !key.starts_with("touch_downs");
+            let fraction = key.ends_with("_min")
+                && !key.starts_with("touch_downs")
+                && !crate::evaluate::is_interaction_key(key);
             if fraction && v > 1.0 {
                 return err(key, format!("{key} = {v}; expected a fraction from 0 to 1"));
             }
