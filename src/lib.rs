@@ -11,6 +11,7 @@
 pub mod cloud;
 pub mod evaluate;
 pub mod generate;
+pub mod interact;
 pub mod report;
 pub mod run;
 pub mod scenario;

@@ -17,7 +17,10 @@ fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() 
     let rec = tmp.path().join("rec");
     generate(&sc, &text, &rec, 0, &mut |_, _| {}).expect("generate");
     let truth = load_truth(&rec).expect("truth");
-    let frame = Recording::open(&rec).expect("open").frame(30).expect("frame");
+    let frame = Recording::open(&rec)
+        .expect("open")
+        .frame(30)
+        .expect("frame");
 
     let all = cloud_of_frame(&rec, 30, None).expect("cloud");
     assert_eq!(all.len(), frame.valid_count());
@@ -42,7 +45,11 @@ fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() 
             .fold(f32::INFINITY, f32::min)
     };
     let dists: Vec<f32> = hand.points.iter().map(near).collect();
-    assert!(dists.iter().all(|&d| d < 0.25), "max {}", dists.iter().fold(0.0f32, |a, &b| a.max(b)));
+    assert!(
+        dists.iter().all(|&d| d < 0.25),
+        "max {}",
+        dists.iter().fold(0.0f32, |a, &b| a.max(b))
+    );
     let close = dists.iter().filter(|&&d| d < 0.12).count();
     assert!(close * 10 >= n * 8, "{close} of {n} within 12 cm");
 }
