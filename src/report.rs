@@ -493,3 +493,111 @@ pub fn write_report(
     written.push(dir.join("overlay.gif"));
     Ok((written, note))
 }
+
+/// `interaction.png`: the phone's angle in both interaction runs and the distance between
+/// their box centres over time. `Ok(false)` when no font was found (nothing written).
+pub fn interaction_plot(
+    path: &Path,
+    score: &crate::interact::InteractionScore,
+    fps: f64,
+) -> Result<bool, HarnessError> {
+    let Some(font) = font() else {
+        return Ok(false);
+    };
+    let e = plot_err(path);
+    let tmp = path.with_extension("png.partial.png");
+    {
+        let root = BitMapBackend::new(&tmp, (1000, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+        let (top, bottom) = root.split_vertically(300);
+        let n = score.truth.states.len().min(score.tracked.states.len());
+        let t1 = (n as f64 / fps.max(1.0)).max(0.1);
+        let t = |i: usize| i as f64 / fps.max(1.0);
+        let angles = score
+            .truth
+            .states
+            .iter()
+            .chain(&score.tracked.states)
+            .map(|s| s.phone_deg as f64);
+        let (lo, hi) = angles.fold((-10.0f64, 10.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        let mut chart = ChartBuilder::on(&top)
+            .caption("phone angle about its hinge (degrees)", (font, 16))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..t1, lo..hi)
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("degrees")
+            .label_style((font, 12))
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        for (name, run, colour) in [
+            ("driven by the truth", &score.truth, RGBColor(40, 170, 80)),
+            (
+                "driven by the tracker",
+                &score.tracked,
+                RGBColor(240, 130, 0),
+            ),
+        ] {
+            chart
+                .draw_series(LineSeries::new(
+                    run.states
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| (t(i), s.phone_deg as f64)),
+                    colour.stroke_width(2),
+                ))
+                .map_err(|x| e(x.to_string()))?
+                .label(name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
+                });
+        }
+        legend(&mut chart, font).map_err(&e)?;
+        let dist: Vec<f64> = score
+            .truth
+            .states
+            .iter()
+            .zip(&score.tracked.states)
+            .map(|(a, b)| {
+                let d = (0..3)
+                    .map(|k| (a.box_m[k] - b.box_m[k]).powi(2))
+                    .sum::<f32>();
+                d.sqrt() as f64 * 1000.0
+            })
+            .collect();
+        let hi = dist.iter().copied().fold(10.0, f64::max);
+        let mut chart = ChartBuilder::on(&bottom)
+            .caption(
+                "box centre, tracker- against truth-driven run (mm)",
+                (font, 16),
+            )
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..t1, 0.0..hi)
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("mm")
+            .label_style((font, 12))
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .draw_series(LineSeries::new(
+                dist.iter().enumerate().map(|(i, &d)| (t(i), d)),
+                RGBColor(0, 110, 220).stroke_width(2),
+            ))
+            .map_err(|x| e(x.to_string()))?;
+        root.present().map_err(|x| e(x.to_string()))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|source| HarnessError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(true)
+}

@@ -7,7 +7,7 @@
 //!   tracks.jsonl      what `vts track` writes
 //!   metrics.json      the metrics (see `crate::score`) and the scenario's [expect] checks
 //!   trajectories.png, error.png, touch.png, overlay.gif   (see `crate::report`)
-//!   interaction.json, interaction.gif   with an `[interaction]` (see `crate::interact`)
+//!   interaction.json, interaction.gif, interaction.png   with an `[interaction]` (see `crate::interact`)
 //! ```
 //!
 //! The folder is built under a hidden name beside `OUT` and renamed into place when
@@ -131,6 +131,10 @@ pub fn run(
         let gif = staging.join("interaction.gif");
         crate::interact::view::write_gif(&gif, &rec, &spec.layout, score, window)?;
         files.extend([states, gif]);
+        let plot = staging.join("interaction.png");
+        if crate::report::interaction_plot(&plot, score, p.fps as f64)? {
+            files.push(plot);
+        }
     }
     vts_camera::recording::replace_dir(&staging, out)?;
     let files = files
