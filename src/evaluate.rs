@@ -171,6 +171,30 @@ impl ScenarioResult {
     }
 }
 
+/// Scores `outputs` against `truth` (a run of `sc` on `profile` under `cfg`): the metrics,
+/// the interaction runs when the scenario has an `[interaction]` section, and its bounds.
+pub fn score_run(
+    sc: &Scenario,
+    truth: &[Truth],
+    outputs: &[Output],
+    cfg: &TrackerConfig,
+    profile: &vts_camera::SensorProfile,
+) -> ScenarioResult {
+    let p = profile;
+    let screen = screen_for(cfg, p.width, p.height, &p.intrinsics);
+    let metrics = score(truth, outputs, cfg, &screen, p.fps, &ScoreConfig::default());
+    let interaction = sc
+        .interaction
+        .as_ref()
+        .map(|spec| crate::interact::score(spec, truth, outputs, p.fps));
+    ScenarioResult {
+        name: sc.name.clone(),
+        checks: check(sc, &metrics, interaction.as_ref()),
+        metrics,
+        interaction,
+    }
+}
+
 /// Scores `outputs` of `sim` under `cfg` and checks the scenario's bounds.
 pub fn result_of(
     sc: &Scenario,
@@ -178,26 +202,7 @@ pub fn result_of(
     outputs: &[Output],
     cfg: &TrackerConfig,
 ) -> ScenarioResult {
-    let p = &sim.profile;
-    let screen = screen_for(cfg, p.width, p.height, &p.intrinsics);
-    let metrics = score(
-        &sim.truth,
-        outputs,
-        cfg,
-        &screen,
-        p.fps,
-        &ScoreConfig::default(),
-    );
-    let interaction = sc
-        .interaction
-        .as_ref()
-        .map(|spec| crate::interact::score(spec, &sim.truth, outputs, p.fps));
-    ScenarioResult {
-        name: sc.name.clone(),
-        checks: check(sc, &metrics, interaction.as_ref()),
-        metrics,
-        interaction,
-    }
+    score_run(sc, &sim.truth, outputs, cfg, &sim.profile)
 }
 
 /// Simulates, tracks (the scenario's `[tracker]` over `base`) and scores one scenario.

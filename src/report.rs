@@ -69,6 +69,31 @@ fn legend<'a, DB: DrawingBackend + 'a>(
         .map_err(|x| x.to_string())
 }
 
+/// A chart of time (s, from 0 to `t1`) against `y` on `area`, captioned, its mesh drawn.
+fn time_chart<'a, DB: DrawingBackend + 'a>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    t1: f64,
+    y: std::ops::Range<f64>,
+    y_desc: Option<&str>,
+    font: &'a str,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (font, 16))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(44)
+        .build_cartesian_2d(0.0..t1, y)
+        .map_err(|x| x.to_string())?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc("time (s)").label_style((font, 12));
+    if let Some(d) = y_desc {
+        mesh.y_desc(d);
+    }
+    mesh.draw().map_err(|x| x.to_string())?;
+    Ok(chart)
+}
+
 fn side_name(s: TruthSide) -> &'static str {
     match s {
         TruthSide::Left => "left",
@@ -219,20 +244,15 @@ fn errors(path: &Path, s: &[(TruthSide, Series)], font: &str) -> Result<(), Harn
         })
         .fold(10.0, f64::max)
         .min(100.0);
-    let mut chart = ChartBuilder::on(&root)
-        .caption("fingertip error over time (mm, 3D)", (font, 16))
-        .margin(10)
-        .x_label_area_size(30)
-        .y_label_area_size(44)
-        .build_cartesian_2d(0.0..t1, 0.0..hi)
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("mm")
-        .label_style((font, 12))
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    let mut chart = time_chart(
+        &root,
+        "fingertip error over time (mm, 3D)",
+        t1,
+        0.0..hi,
+        Some("mm"),
+        font,
+    )
+    .map_err(&e)?;
     for (side, v) in s {
         for (kind, colour, pick) in [
             ("measured", RGBColor(230, 120, 0), 4usize),
@@ -277,22 +297,15 @@ fn touch_timeline(
     let root = BitMapBackend::new(path, (1000, 360)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
     let t1 = (truth.len() as f64 / fps).max(0.1);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "touch timeline: signed distance to the touch plane (mm; below 0 = through)",
-            (font, 16),
-        )
-        .margin(10)
-        .x_label_area_size(30)
-        .y_label_area_size(44)
-        .build_cartesian_2d(0.0..t1, -60.0..200.0)
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .label_style((font, 12))
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    let mut chart = time_chart(
+        &root,
+        "touch timeline: signed distance to the touch plane (mm; below 0 = through)",
+        t1,
+        -60.0..200.0,
+        None,
+        font,
+    )
+    .map_err(&e)?;
     chart
         .draw_series(LineSeries::new(
             [(0.0, 0.0), (t1, 0.0)],
@@ -520,20 +533,15 @@ pub fn interaction_plot(
             .chain(&score.tracked.states)
             .map(|s| s.phone_deg as f64);
         let (lo, hi) = angles.fold((-10.0f64, 10.0f64), |(a, b), v| (a.min(v), b.max(v)));
-        let mut chart = ChartBuilder::on(&top)
-            .caption("phone angle about its hinge (degrees)", (font, 16))
-            .margin(10)
-            .x_label_area_size(30)
-            .y_label_area_size(50)
-            .build_cartesian_2d(0.0..t1, lo..hi)
-            .map_err(|x| e(x.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("degrees")
-            .label_style((font, 12))
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
+        let mut chart = time_chart(
+            &top,
+            "phone angle about its hinge (degrees)",
+            t1,
+            lo..hi,
+            Some("degrees"),
+            font,
+        )
+        .map_err(&e)?;
         for (name, run, colour) in [
             ("driven by the truth", &score.truth, RGBColor(40, 170, 80)),
             (
@@ -570,23 +578,15 @@ pub fn interaction_plot(
             })
             .collect();
         let hi = dist.iter().copied().fold(10.0, f64::max);
-        let mut chart = ChartBuilder::on(&bottom)
-            .caption(
-                "box centre, tracker- against truth-driven run (mm)",
-                (font, 16),
-            )
-            .margin(10)
-            .x_label_area_size(30)
-            .y_label_area_size(50)
-            .build_cartesian_2d(0.0..t1, 0.0..hi)
-            .map_err(|x| e(x.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("mm")
-            .label_style((font, 12))
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
+        let mut chart = time_chart(
+            &bottom,
+            "box centre, tracker- against truth-driven run (mm)",
+            t1,
+            0.0..hi,
+            Some("mm"),
+            font,
+        )
+        .map_err(&e)?;
         chart
             .draw_series(LineSeries::new(
                 dist.iter().enumerate().map(|(i, &d)| (t(i), d)),

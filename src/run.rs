@@ -19,7 +19,7 @@ use vts_tracker::TrackerConfig;
 
 use crate::evaluate::{self, Check};
 use crate::scenario::Scenario;
-use crate::score::{score, Metrics, ScoreConfig};
+use crate::score::Metrics;
 use crate::HarnessError;
 
 /// What a run produced.
@@ -75,20 +75,12 @@ pub fn run(
     let truth = evaluate::load_truth(&rec)?;
     let outputs = evaluate::load_tracks(&tracks)?;
     let p = sc.profile()?;
-    let screen = evaluate::screen_for(&cfg, p.width, p.height, &p.intrinsics);
-    let metrics = score(
-        &truth,
-        &outputs,
-        &cfg,
-        &screen,
-        p.fps,
-        &ScoreConfig::default(),
-    );
-    let interaction = sc
-        .interaction
-        .as_ref()
-        .map(|spec| crate::interact::score(spec, &truth, &outputs, p.fps));
-    let checks = evaluate::check(sc, &metrics, interaction.as_ref());
+    let evaluate::ScenarioResult {
+        metrics,
+        checks,
+        interaction,
+        ..
+    } = evaluate::score_run(sc, &truth, &outputs, &cfg, &p);
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "scenario": sc.name,
         "metrics": metrics,
