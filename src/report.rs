@@ -55,6 +55,11 @@ fn plot_err(path: &Path) -> impl Fn(String) -> HarnessError + '_ {
     }
 }
 
+/// A legend key: a short line in `style`.
+fn line_key(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], style)
+}
+
 /// Draws a chart's legend box.
 fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
@@ -217,9 +222,7 @@ fn trajectories(path: &Path, s: &[(TruthSide, Series)], font: &str) -> Result<()
                     ))
                     .map_err(|x| e(x.to_string()))?
                     .label(name)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                    });
+                    .legend(line_key(colour.stroke_width(2)));
             }
             legend(&mut chart, font).map_err(&e)?;
         }
@@ -277,9 +280,7 @@ fn errors(path: &Path, s: &[(TruthSide, Series)], font: &str) -> Result<(), Harn
                 ))
                 .map_err(|x| e(x.to_string()))?
                 .label(format!("{} {kind}", side_name(*side)))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                });
+                .legend(line_key(colour.stroke_width(2)));
         }
     }
     legend(&mut chart, font).map_err(&e)?;
@@ -333,7 +334,7 @@ fn touch_timeline(
             ))
             .map_err(|x| e(x.to_string()))?
             .label(format!("truth, {} hand", side_name(side)))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+            .legend(line_key(BLACK.stroke_width(2)));
     }
     let measured: Vec<(f64, f64)> = outputs
         .iter()
@@ -389,7 +390,8 @@ pub(crate) fn false_colour(m: Option<f32>, near: f32, far: f32) -> Rgba<u8> {
     Rgba([r, g, b, 255])
 }
 
-fn put(img: &mut RgbaImage, x: i32, y: i32, c: Rgba<u8>) {
+/// Sets a pixel when it lies inside the image.
+pub(crate) fn put(img: &mut RgbaImage, x: i32, y: i32, c: Rgba<u8>) {
     if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
         img.put_pixel(x as u32, y as u32, c);
     }
@@ -560,9 +562,7 @@ pub fn interaction_plot(
                 ))
                 .map_err(|x| e(x.to_string()))?
                 .label(name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                });
+                .legend(line_key(colour.stroke_width(2)));
         }
         legend(&mut chart, font).map_err(&e)?;
         let dist: Vec<f64> = score

@@ -234,11 +234,6 @@ impl Scalar {
     }
 
     fn read_le(self, b: &[u8]) -> f64 {
-        let a = |n: usize| -> [u8; 8] {
-            let mut x = [0u8; 8];
-            x[..n].copy_from_slice(&b[..n]);
-            x
-        };
         match self {
             Self::I8 => b[0] as i8 as f64,
             Self::U8 => b[0] as f64,
@@ -247,7 +242,7 @@ impl Scalar {
             Self::I32 => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
             Self::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
             Self::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-            Self::F64 => f64::from_le_bytes(a(8)),
+            Self::F64 => f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
         }
     }
 }

@@ -11,6 +11,7 @@ use image::{Delay, Frame, Rgba, RgbaImage};
 use vts_camera::recording::Recording;
 
 use super::{InteractionScore, Layout, WorldState};
+use crate::report::put;
 use crate::HarnessError;
 
 const VIEW: u32 = 240;
@@ -18,12 +19,6 @@ const VIEW: u32 = 240;
 const SCALE: f32 = 220.0;
 const TRUTH: Rgba<u8> = Rgba([40, 200, 90, 255]);
 const TRACKED: Rgba<u8> = Rgba([255, 140, 0, 255]);
-
-fn put(img: &mut RgbaImage, x: i32, y: i32, c: Rgba<u8>) {
-    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
-        img.put_pixel(x as u32, y as u32, c);
-    }
-}
 
 /// World (x, z) to top-view pixels in the panel starting at column `x0`: user at the
 /// bottom, the scene away from the user at the top.

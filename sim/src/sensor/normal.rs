@@ -10,8 +10,9 @@
 //! 64-bit output of the generator; the rare slow path draws more.
 //!
 //! `rand_distr::StandardNormal` is the same algorithm in f64 with one 64-bit draw per value
-//! (its f32 impl samples f64 and casts); for the two draws a pixel that a frame's noise
-//! needs this is about three times cheaper. The same generator state gives the same
+//! (its f32 impl samples f64 and casts); this one spends half the generator output on the
+//! two draws a pixel needs, and about 29 instructions a draw (cachegrind, the reference
+//! frame; a Box–Muller over `wide` lanes took 48). The same generator state gives the same
 //! values, whatever the thread count.
 
 use std::sync::OnceLock;
