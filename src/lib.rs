@@ -4,7 +4,8 @@
 //! frame contract ([`vts_camera`]): [scenarios](scenario) in TOML, [generation](generate)
 //! of recordings with their ground truth, [tracking](track) of recordings,
 //! [scoring](score) against the truth, [evaluation](evaluate) of the scenario library
-//! against its expected metrics, [reports](report) (plots, overlay GIF), and the main job,
+//! against its expected metrics, [reports](report) (plots, overlay GIF), [live](live)
+//! operation on cameras, recordings and the simulator in real time, and the main job,
 //! [`run`](run::run). The `vts` binary is the command line over these.
 #![deny(missing_docs)]
 
@@ -12,6 +13,7 @@ pub mod cloud;
 pub mod evaluate;
 pub mod generate;
 pub mod interact;
+pub mod live;
 pub mod report;
 pub mod run;
 pub mod scenario;
@@ -52,4 +54,25 @@ pub enum HarnessError {
     /// The tracker rejected its settings or a frame.
     #[error(transparent)]
     Tracker(#[from] vts_tracker::TrackerError),
+    /// A frame source (camera, recording, simulator) failed.
+    #[error(transparent)]
+    Source(#[from] vts_camera::SourceError),
+    /// A command-line value is malformed or names something this build lacks.
+    #[error("{what} {value:?}: {message}")]
+    Usage {
+        /// Which option.
+        what: &'static str,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        message: String,
+    },
+    /// An output (TUIO socket, virtual pointer) could not be opened or written.
+    #[error("{output}: {message}")]
+    Output {
+        /// Which output (`tuio 127.0.0.1:3333`, `uinput`, `stdout`).
+        output: String,
+        /// What went wrong, and what would fix it.
+        message: String,
+    },
 }

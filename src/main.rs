@@ -132,6 +132,47 @@ enum Command {
         #[arg(long)]
         only: Option<String>,
     },
+    /// Run the tracker live on a camera, a recording or the simulator in real time, and
+    /// send its hands and events out as JSON lines, TUIO cursors or a virtual pointer.
+    Live {
+        #[command(flatten)]
+        source: SourceArgs,
+        /// Where results go: `jsonl` (stdout), `tuio` (UDP, see --tuio), `uinput` (a
+        /// virtual pointer; feature `uinput`). Repeat for several.
+        #[arg(long = "output", default_value = "jsonl")]
+        outputs: Vec<String>,
+        /// TUIO destination, HOST:PORT.
+        #[arg(long, default_value = vts::live::tuio::DEFAULT_ADDR)]
+        tuio: String,
+        /// What hovering fingers become in TUIO: `off`, `25d` (/tuio/25Dcur with the
+        /// distance to the touch plane) or `2d` (cursors, as if touching).
+        #[arg(long, default_value = "off")]
+        tuio_hover: String,
+        /// Tracker settings laid under the source's: `default`, `paper` or a TOML file.
+        #[arg(long, default_value = "default")]
+        config: String,
+        /// Stop after this many frames.
+        #[arg(long)]
+        frames: Option<u64>,
+        /// Wait for a missing or unplugged camera and reopen it, instead of exiting.
+        #[arg(long)]
+        reconnect: bool,
+    },
+    /// Record a source into a TUM-style recording that `vts track` and
+    /// `--source replay:DIR` read back.
+    Record {
+        #[command(flatten)]
+        source: SourceArgs,
+        /// The recording folder (appears only once complete).
+        #[arg(long, default_value = "vts-record")]
+        out: PathBuf,
+        /// Stop after this many frames (Ctrl-C stops too, keeping what was recorded).
+        #[arg(long)]
+        frames: Option<u64>,
+        /// No progress line.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run the library under two tracker configurations and print them side by side.
     Compare {
         /// The library's folder.
@@ -144,6 +185,202 @@ enum Command {
         #[arg(long, default_value = "default")]
         b: String,
     },
+}
+
+/// Where frames come from, for `vts live` and `vts record`.
+#[derive(clap::Args)]
+struct SourceArgs {
+    /// `orbbec`, `orbbec:SERIAL`, `v4l2:/dev/videoN` (cameras: feature `driver`),
+    /// `replay:DIR`, `sim` (the built-in default scenario) or `sim:SCENARIO`.
+    #[arg(long, default_value = "sim")]
+    source: String,
+    /// Replay and simulator: `real` (each frame at its timestamp) or `fast`.
+    #[arg(long, default_value = "real")]
+    timing: String,
+    /// Camera mode: width, pixels (the device's default when omitted).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Camera mode: height, pixels.
+    #[arg(long)]
+    height: Option<u32>,
+    /// Camera mode: frames per second.
+    #[arg(long)]
+    fps: Option<u32>,
+    /// V4L2: millimetres per count.
+    #[arg(long, default_value_t = 1.0)]
+    unit_mm: f64,
+    /// V4L2: exact intrinsics, a JSON file {"fx", "fy", "cx", "cy"} (pixels).
+    #[arg(long)]
+    intrinsics: Option<PathBuf>,
+    /// V4L2: horizontal field of view for nominal intrinsics, degrees.
+    #[arg(long, default_value_t = 87.0)]
+    hfov_deg: f32,
+    /// Cameras: how long to wait for a frame, ms.
+    #[arg(long, default_value_t = 2000)]
+    timeout_ms: u64,
+}
+
+impl SourceArgs {
+    fn parse(
+        &self,
+    ) -> anyhow::Result<(
+        vts::live::source::SourceSpec,
+        vts::live::source::SourceOptions,
+    )> {
+        let spec = self.source.parse()?;
+        let options = vts::live::source::SourceOptions {
+            timing: self.timing.parse()?,
+            mode: vts_driver::ModeRequest {
+                width: self.width,
+                height: self.height,
+                fps: self.fps,
+            },
+            v4l2_unit_m: self.unit_mm / 1000.0,
+            v4l2_intrinsics: self.intrinsics.clone(),
+            v4l2_hfov_deg: self.hfov_deg,
+            timeout: std::time::Duration::from_millis(self.timeout_ms.max(1)),
+            threads: 0,
+        };
+        Ok((spec, options))
+    }
+}
+
+/// Set by Ctrl-C: live runs and recordings end at the next frame, keeping what they have.
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn stop_on_ctrl_c() -> anyhow::Result<()> {
+    ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")
+}
+
+fn live(
+    source: &SourceArgs,
+    outputs: &[String],
+    tuio: &str,
+    tuio_hover: &str,
+    config: &str,
+    frames: Option<u64>,
+    reconnect: bool,
+) -> anyhow::Result<()> {
+    use vts::live::{self, Output};
+    let (spec, options) = source.parse()?;
+    let base = named_config(config)?;
+    let hover: live::tuio::HoverMode = tuio_hover.parse()?;
+    stop_on_ctrl_c()?;
+    let mut log = |m: &str| eprintln!("{m}");
+    let opened = live::open_or_wait(&spec, &options, &base, reconnect, &mut log)
+        .with_context(|| format!("opening --source {spec}"))?;
+    let cfg = opened.as_ref().map_or(base, |o| o.config);
+    let gap = cfg.touch.hover.offset_mm - cfg.touch.touch.offset_mm;
+    let mut outs = Vec::new();
+    for o in outputs {
+        outs.push(match o.as_str() {
+            "jsonl" => Output::JsonLines(Box::new(std::io::stdout())),
+            "tuio" => Output::Tuio(live::tuio::TuioSender::new(tuio, hover, gap.abs())?),
+            #[cfg(feature = "uinput")]
+            "uinput" => Output::Pointer(live::uinput::VirtualPointer::open()?),
+            #[cfg(not(feature = "uinput"))]
+            "uinput" => anyhow::bail!(
+                "--output uinput: this vts was built without the virtual pointer; rebuild with \
+                 `cargo build --release --features uinput`"
+            ),
+            other => anyhow::bail!("--output {other:?}: expected jsonl, tuio or uinput"),
+        });
+    }
+    if let Some(o) = &opened {
+        let i = o.source.info();
+        eprintln!(
+            "{spec}: {} {}x{} at {} fps; outputs: {}{}",
+            i.name,
+            i.width,
+            i.height,
+            i.fps,
+            outputs.join(", "),
+            if outputs.iter().any(|o| o == "tuio") {
+                format!(" (TUIO to {tuio})")
+            } else {
+                String::new()
+            }
+        );
+    }
+    let live_options = live::LiveOptions {
+        max_frames: frames,
+        reconnect,
+        ..Default::default()
+    };
+    let s = live::run(
+        &spec,
+        &options,
+        opened.map(|o| o.source),
+        cfg,
+        &mut outs,
+        &STOP,
+        &live_options,
+        &mut log,
+    )
+    .with_context(|| format!("live on --source {spec}"))?;
+    eprintln!(
+        "{}: {} frames over {:.1} s of stream in {:.1} s; {} touch downs, {} clicks, {} events; \
+         tracker median {:.2} ms a frame{}",
+        s.ended,
+        s.frames,
+        s.span_s,
+        s.wall_s,
+        s.touch_downs,
+        s.clicks,
+        s.events,
+        s.track_ms_median,
+        if s.reconnects > 0 {
+            format!("; {} reconnects", s.reconnects)
+        } else {
+            String::new()
+        }
+    );
+    Ok(())
+}
+
+fn record(source: &SourceArgs, out: &Path, frames: Option<u64>, quiet: bool) -> anyhow::Result<()> {
+    let (spec, options) = source.parse()?;
+    stop_on_ctrl_c()?;
+    let opened = vts::live::source::open(&spec, &options, &TrackerConfig::default())
+        .with_context(|| format!("opening --source {spec}"))?;
+    let mut src = opened.source;
+    let i = src.info().clone();
+    if !quiet {
+        eprintln!(
+            "recording {spec}: {} {}x{} at {} fps into {} (Ctrl-C to stop)",
+            i.name,
+            i.width,
+            i.height,
+            i.fps,
+            out.display()
+        );
+    }
+    let text = opened.scenario.as_ref().map(|(_, t)| t.as_str());
+    let mut last = std::time::Instant::now();
+    let s = vts::live::record::record(src.as_mut(), out, text, &STOP, frames, &mut |n, dropped| {
+        if !quiet && last.elapsed().as_secs_f64() >= 1.0 {
+            last = std::time::Instant::now();
+            eprintln!("  {n} frames, {dropped} dropped");
+        }
+    })
+    .with_context(|| format!("recording --source {spec} into {}", out.display()))?;
+    let out = s.out.as_deref().unwrap_or(out);
+    println!(
+        "recorded {} frames ({:.2} s of stream) into {}; {} dropped because the disk fell behind",
+        s.frames_written,
+        s.span_s,
+        out.display(),
+        s.frames_dropped
+    );
+    if let Some(e) = s.error {
+        anyhow::bail!(
+            "the source failed after {} frames (kept in {}): {e}",
+            s.frames_read,
+            out.display()
+        );
+    }
+    Ok(())
 }
 
 fn progress_bar(quiet: bool, what: &str) -> anyhow::Result<indicatif::ProgressBar> {
@@ -553,6 +790,29 @@ fn main() -> anyhow::Result<()> {
         }
         Command::Regress { dir, config, only } => regress(&dir, &config, only.as_deref())?,
         Command::Compare { dir, a, b } => compare(&dir, &a, &b)?,
+        Command::Live {
+            source,
+            outputs,
+            tuio,
+            tuio_hover,
+            config,
+            frames,
+            reconnect,
+        } => live(
+            &source,
+            &outputs,
+            &tuio,
+            &tuio_hover,
+            &config,
+            frames,
+            reconnect,
+        )?,
+        Command::Record {
+            source,
+            out,
+            frames,
+            quiet,
+        } => record(&source, &out, frames, quiet)?,
     }
     Ok(())
 }

@@ -83,9 +83,17 @@ pub enum CameraError {
 /// What a [`crate::DepthSource`] reports when it cannot deliver a frame.
 #[derive(Debug, thiserror::Error)]
 pub enum SourceError {
-    /// No device, or the device was unplugged.
+    /// No device is attached (or none matches what was asked for).
     #[error("no camera: {0}")]
     NoDevice(String),
+    /// The device went away while streaming (unplugged, reset, or its driver gave up).
+    #[error("{source_name}: camera disconnected: {message}")]
+    Disconnected {
+        /// Which source (e.g. `orbbec`, `v4l2:/dev/video2`).
+        source_name: String,
+        /// What the backend said.
+        message: String,
+    },
     /// The device did not deliver a frame in time.
     #[error("timed out after {millis} ms waiting for a frame")]
     Timeout {
@@ -103,4 +111,18 @@ pub enum SourceError {
         /// The backend's message.
         message: String,
     },
+}
+
+impl SourceError {
+    /// True for the errors a camera recovers from by itself (none attached yet, unplugged,
+    /// a late frame): what waiting and reopening can cure, as opposed to a bad recording or
+    /// an unsupported mode.
+    pub fn is_transient(&self) -> bool {
+        matches!(
+            self,
+            SourceError::NoDevice(_)
+                | SourceError::Disconnected { .. }
+                | SourceError::Timeout { .. }
+        )
+    }
 }

@@ -30,4 +30,4 @@ pub use error::{CameraError, SourceError};
 pub use frame::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, DepthWindow};
 pub use intrinsics::{Distortion, Intrinsics};
 pub use profile::{MeasurementPrinciple, SensorProfile, SPEED_OF_LIGHT};
-pub use source::DepthSource;
+pub use source::{DepthSource, Paced, StreamInfo};

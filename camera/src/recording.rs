@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     CameraError, DepthEncoding, DepthFrame, DepthKind, DepthSamples, DepthSource, Intrinsics,
-    SourceError,
+    SourceError, StreamInfo,
 };
 
 /// The sidecar's file name.
@@ -69,6 +69,33 @@ impl RecordingMeta {
             p.kind,
             p.encoding,
         )
+    }
+
+    /// A sidecar for the frames a source announces.
+    pub fn for_stream(info: &StreamInfo) -> Self {
+        Self::new(
+            &info.name,
+            info.width,
+            info.height,
+            info.fps,
+            info.intrinsics,
+            info.kind,
+            info.encoding,
+        )
+    }
+
+    /// The stream these frames form, read back (not live: a recording waits for its reader).
+    pub fn stream_info(&self) -> StreamInfo {
+        StreamInfo {
+            name: self.profile.clone(),
+            width: self.width,
+            height: self.height,
+            fps: self.fps,
+            intrinsics: self.intrinsics,
+            kind: self.kind,
+            encoding: self.encoding,
+            live: false,
+        }
     }
 
     /// A sidecar for a stream of `width × height` frames (frame count filled in by the writer).
@@ -438,7 +465,11 @@ impl Recording {
 
     /// A [`DepthSource`] that replays the frames in order.
     pub fn source(self) -> RecordingSource {
-        RecordingSource { rec: self, next: 0 }
+        RecordingSource {
+            info: self.meta.stream_info(),
+            rec: self,
+            next: 0,
+        }
     }
 }
 
@@ -446,10 +477,15 @@ impl Recording {
 #[derive(Debug)]
 pub struct RecordingSource {
     rec: Recording,
+    info: StreamInfo,
     next: usize,
 }
 
 impl DepthSource for RecordingSource {
+    fn info(&self) -> &StreamInfo {
+        &self.info
+    }
+
     fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {
         if self.next >= self.rec.len() {
             return Ok(None);

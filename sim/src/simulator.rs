@@ -6,7 +6,7 @@
 //! threads with byte-identical results.
 
 use glam::Vec3;
-use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError};
+use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError, StreamInfo};
 
 use crate::objects::Label;
 use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid, TileCache};
@@ -320,7 +320,22 @@ impl Simulator {
 
     /// A [`DepthSource`] over the scenario's frames (ground truth dropped).
     pub fn into_source(self) -> SimSource {
-        SimSource { sim: self, next: 0 }
+        let p = &self.config.profile;
+        let info = StreamInfo {
+            name: p.name.clone(),
+            width: p.width,
+            height: p.height,
+            fps: p.fps,
+            intrinsics: p.intrinsics,
+            kind: p.kind,
+            encoding: p.encoding,
+            live: false,
+        };
+        SimSource {
+            sim: self,
+            info,
+            next: 0,
+        }
     }
 }
 
@@ -328,10 +343,22 @@ impl Simulator {
 #[derive(Debug)]
 pub struct SimSource {
     sim: Simulator,
+    info: StreamInfo,
     next: u64,
 }
 
+impl SimSource {
+    /// Frames in the scenario.
+    pub fn frame_count(&self) -> u64 {
+        self.sim.frame_count()
+    }
+}
+
 impl DepthSource for SimSource {
+    fn info(&self) -> &StreamInfo {
+        &self.info
+    }
+
     fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {
         if self.next >= self.sim.frame_count() {
             return Ok(None);
