@@ -4,7 +4,7 @@
 //! frame contract ([`vts_camera`]): [scenarios](scenario) in TOML, [generation](generate)
 //! of recordings with their ground truth, [tracking](track) of recordings,
 //! [scoring](score) against the truth, [evaluation](evaluate) of the scenario library
-//! against its expected metrics, [reports](report) (plots, overlay GIF), [live](live)
+//! against its expected metrics, [reports](report) (plots, overlay GIF), [live]
 //! operation on cameras, recordings and the simulator in real time, and the main job,
 //! [`run`](run::run). The `vts` binary is the command line over these.
 #![deny(missing_docs)]

@@ -4,10 +4,10 @@
 //! [`vts_camera::DepthSource`] whose frames carry their unit, and whose
 //! [`vts_camera::StreamInfo`] carries the camera's own intrinsics.
 //!
-//! - [`orbbec`] (feature `orbbec`): Orbbec Femto Bolt / Femto Mega (the Azure Kinect's TOF
+//! - `orbbec` (feature `orbbec`): Orbbec Femto Bolt / Femto Mega (the Azure Kinect's TOF
 //!   sensor), Astra 2 and Gemini through the Orbbec SDK v2, via `orbbec-sdk-sys`, which
 //!   builds the SDK from source (needs `cmake` and `libclang-dev`).
-//! - [`v4l2`] (feature `v4l2`): depth cameras that show up as plain V4L2 devices with `Z16`
+//! - `v4l2` (feature `v4l2`): depth cameras that show up as plain V4L2 devices with `Z16`
 //!   or `Y16` frames (an Intel RealSense D4xx through uvcvideo, for instance).
 //! - [`convert`] (always built): the buffer, scale, calibration, clock and error mappings
 //!   the backends share, tested without hardware.

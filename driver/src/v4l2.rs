@@ -190,6 +190,7 @@ impl DepthSource for V4l2Source {
         })?;
         let used = (meta.bytesused as usize).min(buf.len());
         self.gaps.note(u64::from(meta.sequence));
+        #[allow(clippy::unnecessary_cast)] // time_t is 32 bits on some targets
         let t_us = (meta.timestamp.sec as i64 * 1_000_000 + meta.timestamp.usec as i64).max(0);
         let t = self.clock.seconds(t_us as u64);
         let seq = self.next_sequence;

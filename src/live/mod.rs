@@ -4,7 +4,7 @@
 //! - [`source`]: `--source orbbec | v4l2:/dev/videoN | replay:DIR | sim[:SCENARIO]`.
 //! - [`record`]: `vts record`, a source into a recording that replay and `vts track` read.
 //! - outputs: [`Output::JsonLines`] (hands and events per frame, the default),
-//!   [`tuio`] (TUIO 1.1 cursors over UDP), [`pointer`] + [`uinput`] (a virtual mouse).
+//!   [`tuio`] (TUIO 1.1 cursors over UDP), [`pointer`](mod@pointer) + [`uinput`] (a virtual mouse).
 //!
 //! [`run`] reads until the stream ends, `stop` is set (Ctrl-C), a frame limit is reached, or
 //! the source fails. With `reconnect`, a camera that is missing, unplugged or silent is
@@ -273,5 +273,81 @@ pub fn open_or_wait(
             Ok(None)
         }
         Err(e) => Err(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With the driver, a camera that is not there is waited for (not an error) until the
+    /// run is stopped; without `--reconnect` it is a clear error at once.
+    #[cfg(feature = "driver")]
+    #[test]
+    fn a_missing_camera_is_waited_for_with_reconnect_and_an_error_without() {
+        let spec: SourceSpec = "v4l2:/dev/video-vts-absent".parse().expect("spec");
+        let options = source::SourceOptions::default();
+        let base = TrackerConfig::default();
+        let mut log = |_: &str| {};
+        let e = open_or_wait(&spec, &options, &base, false, &mut log).expect_err("no camera");
+        assert!(e.to_string().contains("no camera"), "{e}");
+        assert!(open_or_wait(&spec, &options, &base, true, &mut log)
+            .expect("waits")
+            .is_none());
+        let stop = AtomicBool::new(false);
+        let live = LiveOptions {
+            reconnect: true,
+            reconnect_every: Duration::from_millis(100),
+            ..Default::default()
+        };
+        let s = std::thread::scope(|sc| {
+            sc.spawn(|| {
+                std::thread::sleep(Duration::from_millis(700));
+                stop.store(true, Ordering::Relaxed);
+            });
+            run(
+                &spec,
+                &options,
+                None,
+                base,
+                &mut [],
+                &stop,
+                &live,
+                &mut |_| {},
+            )
+        })
+        .expect("a stopped run is not an error");
+        assert_eq!(
+            (s.frames, s.reconnects, s.ended.as_str()),
+            (0, 0, "stopped")
+        );
+    }
+
+    #[test]
+    fn a_stream_ends_after_the_frame_limit_and_outputs_see_every_frame() {
+        let spec: SourceSpec = "sim".parse().expect("spec");
+        let options = source::SourceOptions {
+            timing: source::Timing::Fast,
+            threads: 1,
+            ..Default::default()
+        };
+        let opened = source::open(&spec, &options, &TrackerConfig::default()).expect("open");
+        let live = LiveOptions {
+            max_frames: Some(12),
+            ..Default::default()
+        };
+        let s = run(
+            &spec,
+            &options,
+            Some(opened.source),
+            opened.config,
+            &mut [],
+            &AtomicBool::new(false),
+            &live,
+            &mut |_| {},
+        )
+        .expect("run");
+        assert_eq!((s.frames, s.ended.as_str()), (12, "12 frames"));
+        assert!((s.span_s - 11.0 / 30.0).abs() < 1e-9);
     }
 }

@@ -274,6 +274,7 @@ pub fn reopen_camera(
     }
 }
 
+#[cfg(not(feature = "driver"))]
 fn without_driver(spec: &str) -> HarnessError {
     HarnessError::Usage {
         what: "--source",

@@ -68,6 +68,16 @@ struct Session {
     time_s: f64,
 }
 
+/// One cursor's `set` message.
+#[derive(Debug, Clone, Copy)]
+struct CursorSet {
+    id: i32,
+    pos: [f32; 2],
+    z: f32,
+    vel: [f32; 2],
+    accel: f32,
+}
+
 /// One profile's cursors (2D or 2.5D): their sessions by hand id.
 #[derive(Debug, Default)]
 struct Profile {
@@ -82,7 +92,7 @@ impl Profile {
         cursors: &[(u32, [f32; 2], f32)],
         time_s: f64,
         next_id: &mut i32,
-    ) -> Vec<(i32, [f32; 2], f32, [f32; 2], f32)> {
+    ) -> Vec<CursorSet> {
         self.sessions
             .retain(|hand, _| cursors.iter().any(|(h, ..)| h == hand));
         cursors
@@ -112,7 +122,13 @@ impl Profile {
                     vel,
                     time_s,
                 };
-                (s.id, pos, z, vel, accel)
+                CursorSet {
+                    id: s.id,
+                    pos,
+                    z,
+                    vel,
+                    accel,
+                }
             })
             .collect()
     }
@@ -193,7 +209,7 @@ impl TuioEncoder {
     fn bundle(
         &self,
         addr: &str,
-        sets: &[(i32, [f32; 2], f32, [f32; 2], f32)],
+        sets: &[CursorSet],
         with_z: bool,
     ) -> Result<Vec<u8>, HarnessError> {
         let msg = |args: Vec<OscType>| {
@@ -205,19 +221,20 @@ impl TuioEncoder {
         let mut content = vec![
             msg(vec!["source".into(), self.source.clone().into()]),
             msg(std::iter::once(OscType::from("alive"))
-                .chain(sets.iter().map(|s| OscType::Int(s.0)))
+                .chain(sets.iter().map(|s| OscType::Int(s.id)))
                 .collect()),
         ];
-        for &(id, p, z, v, m) in sets {
-            let mut args = vec!["set".into(), OscType::Int(id), p[0].into(), p[1].into()];
+        for c in sets {
+            let (p, v) = (c.pos, c.vel);
+            let mut args = vec!["set".into(), OscType::Int(c.id), p[0].into(), p[1].into()];
             if with_z {
-                args.push(z.into());
+                args.push(c.z.into());
             }
             args.extend([OscType::Float(v[0]), OscType::Float(v[1])]);
             if with_z {
                 args.push(OscType::Float(0.0)); // Z velocity: not estimated
             }
-            args.push(OscType::Float(m));
+            args.push(OscType::Float(c.accel));
             content.push(msg(args));
         }
         content.push(msg(vec!["fseq".into(), OscType::Int(self.fseq)]));

@@ -149,4 +149,16 @@ mod tests {
         .to_string();
         assert!(e.contains("write permission") && e.contains("group"), "{e}");
     }
+
+    /// On a machine without uinput access (CI) the device refuses clearly; with access it
+    /// opens and takes a frame.
+    #[cfg(feature = "uinput")]
+    #[test]
+    fn the_virtual_pointer_opens_or_says_why_not() {
+        match (check_access(Path::new(UINPUT)), VirtualPointer::open()) {
+            (Err(expected), Err(got)) => assert_eq!(expected.to_string(), got.to_string()),
+            (Ok(()), Ok(mut p)) => p.send(&vts_tracker::Output::default()).expect("send"),
+            (a, b) => panic!("access check {a:?} but open {b:?}"),
+        }
+    }
 }
