@@ -276,6 +276,44 @@ pub fn open_or_wait(
     }
 }
 
+/// Hand and event values for the outputs' tests.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use vts_tracker::{Event, EventKind, HandOutput, Side, TouchState};
+
+    /// A right hand `id` in `state` with its pointer at `screen`, 40 mm before the touch
+    /// plane (50 mm through the hover plane).
+    pub fn hand(id: u32, state: TouchState, screen: [f32; 2]) -> HandOutput {
+        HandOutput {
+            id,
+            side: Side::Right,
+            state,
+            measured: None,
+            missed: 0,
+            predicted_px: [0.0; 2],
+            filtered_px: [0.0; 2],
+            filtered_mm: [0.0; 3],
+            plane_distance_mm: [-50.0, 40.0],
+            plane_mm: [0.0; 2],
+            screen,
+        }
+    }
+
+    /// A touch down of `hand` at `screen`.
+    pub fn touch_down(hand: u32, screen: [f32; 2]) -> Event {
+        Event {
+            kind: EventKind::TouchDown,
+            frame: 0,
+            time_s: 0.0,
+            hand,
+            side: Side::Right,
+            px: [0.0; 2],
+            plane_mm: [0.0; 2],
+            screen,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

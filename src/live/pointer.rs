@@ -99,43 +99,15 @@ impl PointerMapper {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vts_tracker::{Event, Side};
+    use crate::live::fixtures::{hand, touch_down};
+    use vts_tracker::Event;
     use PointerAction::*;
-
-    fn hand(id: u32, state: TouchState, screen: [f32; 2]) -> HandOutput {
-        HandOutput {
-            id,
-            side: Side::Right,
-            state,
-            measured: None,
-            missed: 0,
-            predicted_px: [0.0; 2],
-            filtered_px: [0.0; 2],
-            filtered_mm: [0.0; 3],
-            plane_distance_mm: [0.0; 2],
-            plane_mm: [0.0; 2],
-            screen,
-        }
-    }
 
     fn out(hands: Vec<HandOutput>, events: Vec<Event>) -> Output {
         Output {
             hands,
             events,
             ..Output::default()
-        }
-    }
-
-    fn down(hand: u32, screen: [f32; 2]) -> Event {
-        Event {
-            kind: EventKind::TouchDown,
-            frame: 0,
-            time_s: 0.0,
-            hand,
-            side: Side::Right,
-            px: [0.0; 2],
-            plane_mm: [0.0; 2],
-            screen,
         }
     }
 
@@ -159,7 +131,7 @@ mod tests {
             out(vec![hand(1, TouchState::Hover, [0.5, 0.25])], vec![]),
             out(
                 vec![hand(1, TouchState::Touch, [0.6, 0.25])],
-                vec![down(1, [0.5, 0.25])],
+                vec![touch_down(1, [0.5, 0.25])],
             ),
             out(vec![hand(1, TouchState::Touch, [0.75, 1.5])], vec![]),
             out(vec![hand(1, TouchState::Hover, [0.75, 0.5])], vec![]),

@@ -307,23 +307,8 @@ impl TuioSender {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vts_tracker::{Event, HandOutput, Side};
-
-    fn hand(id: u32, state: TouchState, screen: [f32; 2]) -> HandOutput {
-        HandOutput {
-            id,
-            side: Side::Right,
-            state,
-            measured: None,
-            missed: 0,
-            predicted_px: [0.0; 2],
-            filtered_px: [0.0; 2],
-            filtered_mm: [0.0; 3],
-            plane_distance_mm: [-50.0, 40.0],
-            plane_mm: [0.0; 2],
-            screen,
-        }
-    }
+    use crate::live::fixtures::{hand, touch_down};
+    use vts_tracker::{Event, HandOutput};
 
     fn frame(n: u64, hands: Vec<HandOutput>, events: Vec<Event>) -> Output {
         Output {
@@ -332,19 +317,6 @@ mod tests {
             body_mm: None,
             hands,
             events,
-        }
-    }
-
-    fn down(hand: u32, screen: [f32; 2]) -> Event {
-        Event {
-            kind: EventKind::TouchDown,
-            frame: 0,
-            time_s: 0.0,
-            hand,
-            side: Side::Right,
-            px: [0.0; 2],
-            plane_mm: [0.0; 2],
-            screen,
         }
     }
 
@@ -378,7 +350,7 @@ mod tests {
             frame(
                 1,
                 vec![hand(1, TouchState::Touch, [0.52, 0.5])],
-                vec![down(1, [0.5, 0.49])],
+                vec![touch_down(1, [0.5, 0.49])],
             ),
             frame(2, vec![hand(1, TouchState::Touch, [0.55, 0.5])], vec![]),
             frame(3, vec![hand(1, TouchState::Hover, [0.55, 0.5])], vec![]),
