@@ -321,7 +321,7 @@ fn live(
     .with_context(|| format!("live on --source {spec}"))?;
     eprintln!(
         "{}: {} frames over {:.1} s of stream in {:.1} s; {} touch downs, {} clicks, {} events; \
-         tracker median {:.2} ms a frame{}",
+         tracker median {:.2} ms a frame; {} frames lost by the camera{}",
         s.ended,
         s.frames,
         s.span_s,
@@ -330,6 +330,7 @@ fn live(
         s.clicks,
         s.events,
         s.track_ms_median,
+        s.frames_lost_by_source,
         if s.reconnects > 0 {
             format!("; {} reconnects", s.reconnects)
         } else {
@@ -367,11 +368,13 @@ fn record(source: &SourceArgs, out: &Path, frames: Option<u64>, quiet: bool) -> 
     .with_context(|| format!("recording --source {spec} into {}", out.display()))?;
     let out = s.out.as_deref().unwrap_or(out);
     println!(
-        "recorded {} frames ({:.2} s of stream) into {}; {} dropped because the disk fell behind",
+        "recorded {} frames ({:.2} s of stream) into {}; {} dropped because the disk fell behind, \
+         {} lost by the camera",
         s.frames_written,
         s.span_s,
         out.display(),
-        s.frames_dropped
+        s.frames_dropped,
+        s.frames_lost_by_source
     );
     if let Some(e) = s.error {
         anyhow::bail!(

@@ -44,6 +44,12 @@ pub trait DepthSource {
 
     /// The next frame; `Ok(None)` when the stream has ended (a recording's last frame).
     fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError>;
+
+    /// Frames the device numbered but never delivered so far (gaps in its frame counter);
+    /// 0 for sources that cannot lose frames.
+    fn frames_lost(&self) -> u64 {
+        0
+    }
 }
 
 impl<S: DepthSource + ?Sized> DepthSource for Box<S> {
@@ -53,6 +59,10 @@ impl<S: DepthSource + ?Sized> DepthSource for Box<S> {
 
     fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {
         (**self).next_frame()
+    }
+
+    fn frames_lost(&self) -> u64 {
+        (**self).frames_lost()
     }
 }
 
@@ -97,6 +107,10 @@ impl<S: DepthSource> Paced<S> {
 impl<S: DepthSource> DepthSource for Paced<S> {
     fn info(&self) -> &StreamInfo {
         &self.info
+    }
+
+    fn frames_lost(&self) -> u64 {
+        self.inner.frames_lost()
     }
 
     fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {

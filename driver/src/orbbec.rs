@@ -303,11 +303,6 @@ impl OrbbecSource {
         })
     }
 
-    /// Frames the camera numbered but never delivered, so far.
-    pub fn frames_lost(&self) -> u64 {
-        self.gaps.missing()
-    }
-
     fn wait_frameset(&mut self) -> Result<Frame, SourceError> {
         let ms = self.timeout.as_millis().min(u128::from(u32::MAX)) as u32;
         let p = sdk(|e| unsafe { sys::ob_pipeline_wait_for_frameset(self.pipeline.0, ms, e) })?;
@@ -389,6 +384,10 @@ fn choose_profile(pipeline: &Pipeline, mode: ModeRequest) -> Result<Profile, Sou
 impl DepthSource for OrbbecSource {
     fn info(&self) -> &StreamInfo {
         &self.info
+    }
+
+    fn frames_lost(&self) -> u64 {
+        self.gaps.missing()
     }
 
     fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {

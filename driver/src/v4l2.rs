@@ -167,16 +167,15 @@ impl V4l2Source {
             next_sequence: 0,
         })
     }
-
-    /// Frames the driver numbered but never delivered, so far.
-    pub fn frames_lost(&self) -> u64 {
-        self.gaps.missing()
-    }
 }
 
 impl DepthSource for V4l2Source {
     fn info(&self) -> &StreamInfo {
         &self.info
+    }
+
+    fn frames_lost(&self) -> u64 {
+        self.gaps.missing()
     }
 
     fn next_frame(&mut self) -> Result<Option<DepthFrame>, SourceError> {

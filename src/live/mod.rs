@@ -108,6 +108,8 @@ pub struct LiveSummary {
     pub clicks: u64,
     /// Times the camera was reopened.
     pub reconnects: u64,
+    /// Frames the camera numbered but never delivered.
+    pub frames_lost_by_source: u64,
     /// Wall time, s.
     pub wall_s: f64,
     /// Stream time from the first frame to the last, s.
@@ -200,6 +202,7 @@ pub fn run(
                         options.reconnect_every.as_secs_f64()
                     ));
                     // Close the old handle before reopening the device.
+                    s.frames_lost_by_source += src.frames_lost();
                     source = None;
                     flush_lost(outputs)?;
                     continue 'stream;
@@ -237,6 +240,9 @@ pub fn run(
                 }
             }
         }
+    }
+    if let Some(src) = &source {
+        s.frames_lost_by_source += src.frames_lost();
     }
     s.wall_s = started.elapsed().as_secs_f64();
     if !times.is_empty() {

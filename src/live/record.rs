@@ -40,6 +40,8 @@ pub struct RecordSummary {
     pub frames_written: u64,
     /// Frames dropped because the writer had fallen behind.
     pub frames_dropped: u64,
+    /// Frames the camera numbered but never delivered (lost before vts saw them).
+    pub frames_lost_by_source: u64,
     /// Stream time from the first to the last frame written, s.
     pub span_s: f64,
     /// The error that ended the stream early, if any (the frames before it are kept).
@@ -188,6 +190,7 @@ pub fn record(
         frames_read: p.read,
         frames_written: written,
         frames_dropped: p.dropped,
+        frames_lost_by_source: source.frames_lost(),
         span_s,
         error: p.error,
     })
