@@ -112,6 +112,12 @@ fn the_tuio_stream_of_a_live_simulation_holds_the_scripted_touches() {
         (summary, listener.join().expect("listener"))
     });
     let wall = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{} frames, {} bundles in {wall:.2} s; tracker median {:.2} ms a frame",
+        summary.frames,
+        bundles.len(),
+        summary.track_ms_median
+    );
 
     // Real time: the 3.3 s scenario takes its own length (less the first frame's interval).
     assert_eq!(summary.frames, 99);
@@ -155,8 +161,12 @@ fn the_tuio_stream_of_a_live_simulation_holds_the_scripted_touches() {
     for ((_, x, y), at) in sessions.iter().zip(&taps) {
         let (_, want) = screen.map([at[0] * 1000.0, at[1] * 1000.0, at[2] * 1000.0]);
         let err = ((x - want[0]).powi(2) + (y - want[1]).powi(2)).sqrt();
+        eprintln!(
+            "TUIO touch at ({x:.3}, {y:.3}), scripted ({:.3}, {:.3}): {:.4} of the screen",
+            want[0], want[1], err
+        );
         assert!(
-            err < 0.05,
+            err < 0.02,
             "touch at ({x:.3}, {y:.3}), scripted at ({:.3}, {:.3})",
             want[0],
             want[1]
