@@ -39,8 +39,3 @@ pub struct ModeRequest {
 
 /// How long a source waits for one frame before it reports [`vts_camera::SourceError::Timeout`].
 pub const DEFAULT_FRAME_TIMEOUT: Duration = Duration::from_millis(2000);
-
-/// Whether this build can drive Orbbec cameras.
-pub const HAS_ORBBEC: bool = cfg!(feature = "orbbec");
-/// Whether this build can read V4L2 devices.
-pub const HAS_V4L2: bool = cfg!(feature = "v4l2");

@@ -54,11 +54,11 @@ impl Output {
     fn send(&mut self, o: &vts_tracker::Output) -> Result<bool, HarnessError> {
         match self {
             Output::JsonLines(w) => {
-                let line = serde_json::to_string(o).map_err(|e| HarnessError::Output {
-                    output: "jsonl".into(),
-                    message: e.to_string(),
-                })?;
-                match writeln!(w, "{line}").and_then(|()| w.flush()) {
+                let written = serde_json::to_writer(&mut *w, o)
+                    .map_err(std::io::Error::from)
+                    .and_then(|()| writeln!(w))
+                    .and_then(|()| w.flush());
+                match written {
                     Ok(()) => Ok(true),
                     Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(false),
                     Err(e) => Err(HarnessError::Output {
@@ -222,8 +222,7 @@ pub fn run(
             let t0 = Instant::now();
             let o = t.process(&frame)?;
             times.push(t0.elapsed().as_secs_f64() * 1e3);
-            first_t.get_or_insert(frame.timestamp_s);
-            s.span_s = frame.timestamp_s - first_t.unwrap_or(frame.timestamp_s);
+            s.span_s = frame.timestamp_s - *first_t.get_or_insert(frame.timestamp_s);
             s.frames += 1;
             s.events += o.events.len() as u64;
             for e in &o.events {

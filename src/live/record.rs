@@ -83,7 +83,6 @@ pub fn pump<S: FrameSink>(
         });
         let mut p = Pumped::default();
         let mut pending = first;
-        let mut writer_gone = false;
         loop {
             if stop.load(Ordering::Relaxed) || max_frames.is_some_and(|m| p.read >= m) {
                 break;
@@ -113,8 +112,7 @@ pub fn pump<S: FrameSink>(
                 tx.send(frame).is_ok()
             };
             if !sent {
-                writer_gone = true; // the writer failed; its error is reported below
-                break;
+                break; // the writer failed; its error is reported below
             }
             on_frame(p.read, p.dropped);
         }
@@ -124,7 +122,6 @@ pub fn pump<S: FrameSink>(
             message: "the writer thread panicked".into(),
         })?;
         let (sink, written) = joined?;
-        debug_assert!(!writer_gone || written < p.read);
         Ok((p, sink, written))
     })
 }

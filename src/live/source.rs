@@ -175,7 +175,7 @@ pub struct OpenedSource {
     pub source: BoxedSource,
     /// `base` with the scenario's or recording's touch planes and tracker settings.
     pub config: TrackerConfig,
-    /// The scenario, for `sim` (its text and origin too, for a recording's `scenario.toml`).
+    /// The scenario and its text: the simulator's, or a recording's `scenario.toml`.
     pub scenario: Option<(Scenario, String)>,
 }
 

@@ -168,12 +168,12 @@ impl TuioEncoder {
     /// The bundles for one frame: `/tuio/2Dcur`, then `/tuio/25Dcur` when hover goes there.
     pub fn encode(&mut self, o: &Output) -> Result<Vec<Vec<u8>>, HarnessError> {
         self.fseq += 1;
-        let downs: HashMap<u32, [f32; 2]> = o
-            .events
-            .iter()
-            .filter(|e| e.kind == EventKind::TouchDown)
-            .map(|e| (e.hand, e.screen))
-            .collect();
+        let down_at = |hand: u32| {
+            o.events
+                .iter()
+                .find(|e| e.hand == hand && e.kind == EventKind::TouchDown)
+                .map(|e| e.screen)
+        };
         let touching = |h: &vts_tracker::HandOutput| h.state == TouchState::Touch;
         let hovering = |h: &vts_tracker::HandOutput| h.state == TouchState::Hover;
         let mut c2: Vec<(u32, [f32; 2], f32)> = o
@@ -181,7 +181,7 @@ impl TuioEncoder {
             .iter()
             .filter(|h| touching(h) || (self.hover == HoverMode::Cursor2d && hovering(h)))
             .map(|h| {
-                let at = downs.get(&h.id).copied().unwrap_or(h.screen);
+                let at = down_at(h.id).unwrap_or(h.screen);
                 (h.id, clamp01(at), 0.0)
             })
             .collect();
