@@ -601,6 +601,29 @@ impl TileCache {
     }
 }
 
+/// One tile row's share of a [`Caster::tile_rows`] pass.
+#[derive(Debug)]
+pub struct TileRow<'a> {
+    caster: &'a Caster,
+    ty: u32,
+    hits: &'a mut [Option<Hit>],
+    holds_static: &'a mut [bool],
+}
+
+impl<'a> TileRow<'a> {
+    /// The tile row's number, from 0 at the top.
+    pub fn index(&self) -> usize {
+        self.ty as usize
+    }
+
+    /// Casts the row's rays and returns their hits (the row's slice of the output).
+    pub fn cast(self) -> &'a mut [Option<Hit>] {
+        self.caster
+            .cast_tile_row(self.ty, self.hits, Some(self.holds_static));
+        self.hits
+    }
+}
+
 /// The two-level caster. Meshes are fixed at construction; the static instances (the
 /// room) once with [`Caster::set_static`]; the moving instances every frame with
 /// [`Caster::prepare`].
@@ -906,13 +929,36 @@ impl Caster {
     /// samples per pixel). Runs on the current rayon pool: tile rows are independent, so the
     /// result is the same on any number of threads. `out.len()` must equal the grid's.
     pub fn cast_all(&self, out: &mut [Option<Hit>], cache: &mut TileCache) {
+        self.tile_rows(out, cache).for_each(|row| {
+            row.cast();
+        });
+    }
+
+    /// The rays in one tile row ([`TILE`] pixel rows, fewer for a last partial one).
+    pub fn tile_row_rays(&self) -> usize {
         let g = &self.grid;
-        let row_len = (g.width as usize) * (TILE as usize) * g.samples_per_pixel();
+        (g.width as usize) * (TILE as usize) * g.samples_per_pixel()
+    }
+
+    /// [`Caster::cast_all`] as one job per tile row, top to bottom, for a caller that does
+    /// more with each row's hits right after casting them (while they are in cache).
+    /// `out.len()` must equal the grid's.
+    pub fn tile_rows<'a>(
+        &'a self,
+        out: &'a mut [Option<Hit>],
+        cache: &'a mut TileCache,
+    ) -> impl IndexedParallelIterator<Item = TileRow<'a>> + 'a {
+        let g = &self.grid;
         cache.reset_unless(self.static_epoch, (g.tiles_x * g.tiles_y) as usize);
-        out.par_chunks_mut(row_len)
+        out.par_chunks_mut(self.tile_row_rays())
             .zip(cache.holds_static.par_chunks_mut(g.tiles_x as usize))
             .enumerate()
-            .for_each(|(ty, (chunk, tiles))| self.cast_tile_row(ty as u32, chunk, Some(tiles)));
+            .map(move |(ty, (hits, holds_static))| TileRow {
+                caster: self,
+                ty: ty as u32,
+                hits,
+                holds_static,
+            })
     }
 
     /// [`Caster::cast_all`] on the calling thread only, with nothing known of `out`.

@@ -11,7 +11,9 @@ use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError, StreamInfo
 use crate::objects::Label;
 use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid, TileCache};
 use crate::scene::{Scene, SceneSpec};
-use crate::sensor::{SensorInputs, SensorModel, SensorOutputs};
+use rayon::prelude::*;
+
+use crate::sensor::{SensorInputs, SensorModel, SensorOutputs, BAND_ROWS};
 use crate::truth::{HandTruth, TouchPlane, Truth};
 use crate::{Side, SimError};
 
@@ -220,9 +222,6 @@ impl Simulator {
             }
         }
         self.prepare(i);
-        let caster = &self.caster;
-        let (hits, cache) = (&mut self.hits, &mut self.tile_caches[0]);
-        self.pool.install(|| caster.cast_all(hits, cache));
         let phase_hits = match self.phase_hits.as_slice() {
             [a, b, c] => Some([a.as_slice(), b.as_slice(), c.as_slice()]),
             _ => None,
@@ -230,16 +229,41 @@ impl Simulator {
         let inputs = SensorInputs {
             profile: &self.config.profile,
             grid: self.caster.grid(),
-            hits: &self.hits,
+            hits: &[],
             albedo: &self.albedo,
             seed: self.config.seed,
             frame: i,
             phase_hits,
             multipath: self.multipath.as_ref().map(|w| (w, &self.caster)),
         };
-        let (sensor, outputs) = (&self.config.sensor, &mut self.outputs);
-        self.pool
-            .install(|| sensor.measure(&inputs, frame, outputs))?;
+        let (ctx, bands) = self
+            .config
+            .sensor
+            .measure_bands(&inputs, frame, &mut self.outputs)?;
+        let grid = self.caster.grid();
+        let (w, spp) = (grid.width() as usize, grid.samples_per_pixel());
+        truth.labels.resize(w * grid.height() as usize, 0);
+        let objects = self.scene.objects();
+        let (caster, hits, cache) = (&self.caster, &mut self.hits, &mut self.tile_caches[0]);
+        // Each tile row is measured and labelled right after it is cast, while its hits
+        // are still in cache.
+        self.pool.install(|| {
+            caster
+                .tile_rows(hits, cache)
+                .zip(bands)
+                .zip(truth.labels.par_chunks_mut(w * BAND_ROWS))
+                .for_each(|((row, mut band), labels)| {
+                    let hits = row.cast();
+                    ctx.measure(&mut band, hits);
+                    for (l, px) in labels.iter_mut().zip(hits.chunks_exact(spp)) {
+                        *l = match px[spp / 2] {
+                            Some(h) => objects[h.object as usize].label as u8,
+                            None => Label::Background as u8,
+                        };
+                    }
+                })
+        });
+        self.outputs.write_samples(frame);
         if matches!(self.config.sensor, SensorModel::Physical(_)) {
             frame.fill_amplitude(&self.outputs.amplitude)?;
         }
@@ -253,22 +277,16 @@ impl Simulator {
         Ok(())
     }
 
+    /// Fills the truth of frame `i` besides the labels (already written) and the sensor's
+    /// images.
     fn fill_truth(&self, i: u64, truth: &mut Truth) {
         let grid = self.caster.grid();
-        let spp = grid.samples_per_pixel();
-        let centre = spp / 2;
-        let n = (grid.width() * grid.height()) as usize;
         truth.frame = i;
         truth.time_s = self.frame_time(i);
-        truth.labels.resize(n, 0);
         let objects = self.scene.objects();
         let mut counts = [0u32; 5];
-        for (px, l) in truth.labels.iter_mut().enumerate() {
-            *l = match self.hits[px * spp + centre] {
-                Some(h) => objects[h.object as usize].label as u8,
-                None => Label::Background as u8,
-            };
-            counts[*l as usize] += 1;
+        for &l in &truth.labels {
+            counts[l as usize] += 1;
         }
         truth.hands.clear();
         let Some(user) = self.scene.user() else {

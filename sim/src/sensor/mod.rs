@@ -62,7 +62,9 @@ pub struct SensorInputs<'a> {
     pub profile: &'a SensorProfile,
     /// Its rays.
     pub grid: &'a RayGrid,
-    /// One entry per ray of `grid`.
+    /// One entry per ray of `grid`. Read by [`SensorModel::measure`] and
+    /// [`SensorModel::measure_reference`]; [`SensorModel::measure_bands`] is given each
+    /// band's hits instead.
     pub hits: &'a [Option<Hit>],
     /// With staggered phase images: the hits of the scene at `t + Δ`, `t + 2Δ`, `t + 3Δ`
     /// (continuous wave only; `hits` is the one at `t`).
@@ -203,17 +205,69 @@ impl SensorModel {
         path: Path,
     ) -> Result<(), SimError> {
         let g = inputs.grid;
+        if inputs.hits.len() != g.len() {
+            return Err(SimError::Invalid(format!(
+                "{} hits for a {}x{} ray grid of {} rays",
+                inputs.hits.len(),
+                g.width(),
+                g.height(),
+                g.len()
+            )));
+        }
+        let (ctx, bands) = self.bands(inputs, frame, out, path)?;
+        let band_rays = ctx.band_rays();
+        bands
+            .zip(inputs.hits.par_chunks(band_rays))
+            .for_each(|(mut band, hits)| ctx.measure(&mut band, hits));
+        out.write_samples(frame);
+        Ok(())
+    }
+
+    /// Starts a measurement in bands of [`BAND_ROWS`] rows: checks the frame's size, sizes
+    /// `out` and its per-ray caches, and returns what every band reads with one
+    /// [`MeasureBand`] per band, in order. Measure each band with [`BandContext::measure`]
+    /// (in any order, on any thread: each row's noise has its own seed), then write the
+    /// frame with [`SensorOutputs::write_samples`]. `inputs.hits` is not read: each band is
+    /// given its own. This lets the caller measure a band while its hits are still in
+    /// cache, right after casting them.
+    pub fn measure_bands<'a>(
+        &self,
+        inputs: &SensorInputs<'a>,
+        frame: &DepthFrame,
+        out: &'a mut SensorOutputs,
+    ) -> Result<
+        (
+            BandContext<'a>,
+            impl IndexedParallelIterator<Item = MeasureBand<'a>>,
+        ),
+        SimError,
+    > {
+        self.bands(inputs, frame, out, Path::Fast)
+    }
+
+    fn bands<'a>(
+        &self,
+        inputs: &SensorInputs<'a>,
+        frame: &DepthFrame,
+        out: &'a mut SensorOutputs,
+        path: Path,
+    ) -> Result<
+        (
+            BandContext<'a>,
+            impl IndexedParallelIterator<Item = MeasureBand<'a>>,
+        ),
+        SimError,
+    > {
+        let g = inputs.grid;
         if (frame.width(), frame.height()) != (g.width(), g.height())
-            || inputs.hits.len() != g.len()
             || inputs
                 .phase_hits
                 .is_some_and(|p| p.iter().any(|h| h.len() != g.len()))
         {
             return Err(SimError::Invalid(format!(
-                "frame {}x{} with {} hits for a {}x{} ray grid",
+                "frame {}x{} (or staggered phase images of another size) for a {}x{} ray grid",
                 frame.width(),
                 frame.height(),
-                inputs.hits.len(),
                 g.width(),
                 g.height()
             )));
@@ -229,9 +283,11 @@ impl SensorModel {
                 inputs.profile.principle,
                 MeasurementPrinciple::RangeGated { .. }
             );
-        // Row scratch only where the row path runs (chunking needs a non-zero length).
+        // One row's scratch per band, only where the row path runs (chunking needs a
+        // non-zero length).
         let runs = if gated { gated::ROW_RUNS } else { 1 };
-        out.row_scratch.resize(n * runs, 0.0);
+        let band_count = n.div_ceil(w * BAND_ROWS).max(1);
+        out.row_scratch.resize(band_count * w * runs, 0.0);
         if let SensorModel::Physical(rad) = self {
             if out.falloff.len() != g.len() || out.falloff_power != rad.falloff_power {
                 out.falloff = (0..g.len())
@@ -245,90 +301,205 @@ impl SensorModel {
             out.centre_z = (0..n).map(|p| g.dir(p * spp + spp / 2).z).collect();
             out.centre_spp = spp;
         }
-        let (falloff, centre_z) = (&out.falloff, &out.centre_z);
-        let model = *self;
-        let rows = out
-            .raw
-            .par_chunks_mut(w)
-            .zip(out.amplitude.par_chunks_mut(w))
-            .zip(out.sigma_m.par_chunks_mut(w))
-            .zip(out.flags.par_chunks_mut(w))
-            .zip(out.row_scratch.par_chunks_mut(w * runs))
-            .enumerate();
-        rows.for_each(|(y, ((((raw, amp), sigma), fl), scratch))| {
-            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(
-                inputs.seed
-                    ^ inputs.frame.wrapping_mul(0x9e37_79b9_7f4a_7c15)
-                    ^ (y as u64).wrapping_mul(0xd1b5_4a32_d192_ed03),
+        let SensorOutputs {
+            amplitude,
+            sigma_m,
+            flags,
+            raw,
+            falloff,
+            row_scratch,
+            centre_z,
+            ..
+        } = out;
+        let ctx = BandContext {
+            model: *self,
+            inputs: *inputs,
+            falloff,
+            centre_z,
+            gated,
+            path,
+        };
+        let band = w * BAND_ROWS;
+        let bands = raw
+            .par_chunks_mut(band)
+            .zip(amplitude.par_chunks_mut(band))
+            .zip(sigma_m.par_chunks_mut(band))
+            .zip(flags.par_chunks_mut(band))
+            .zip(row_scratch.par_chunks_mut(w * runs))
+            .enumerate()
+            .map(
+                |(index, ((((raw, amplitude), sigma_m), flags), scratch))| MeasureBand {
+                    index,
+                    raw,
+                    amplitude,
+                    sigma_m,
+                    flags,
+                    scratch,
+                },
             );
-            let pixel = |x: usize| {
-                let pix = y * w + x;
-                PixelRays {
-                    hits: &inputs.hits[pix * spp..(pix + 1) * spp],
-                    first_ray: pix * spp,
-                    grid: g,
-                    albedo: inputs.albedo,
-                    falloff,
-                    phase_hits: inputs
-                        .phase_hits
-                        .map(|p| p.map(|h| &h[pix * spp..(pix + 1) * spp])),
-                    multipath: inputs.multipath,
+        Ok((ctx, bands))
+    }
+}
+
+/// Rows per band of [`SensorModel::measure_bands`]: the caster's tile rows, so a band's
+/// hits are one tile row's.
+pub const BAND_ROWS: usize = crate::raycast::TILE as usize;
+
+/// One band's outputs (rows `index · BAND_ROWS ..`) and its scratch.
+#[derive(Debug)]
+pub struct MeasureBand<'a> {
+    index: usize,
+    raw: &'a mut [u16],
+    amplitude: &'a mut [u16],
+    sigma_m: &'a mut [f32],
+    flags: &'a mut [u8],
+    /// One row's scratch, reused by each row of the band.
+    scratch: &'a mut [f32],
+}
+
+impl MeasureBand<'_> {
+    /// The band's number, from 0 at the top.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+}
+
+/// What measuring any band reads: the frame's inputs and the per-ray caches.
+#[derive(Debug)]
+pub struct BandContext<'a> {
+    model: SensorModel,
+    inputs: SensorInputs<'a>,
+    falloff: &'a [f32],
+    centre_z: &'a [f32],
+    gated: bool,
+    path: Path,
+}
+
+impl BandContext<'_> {
+    /// Rays in a whole band.
+    pub fn band_rays(&self) -> usize {
+        let g = self.inputs.grid;
+        g.width() as usize * BAND_ROWS * g.samples_per_pixel()
+    }
+
+    /// Measures `band` from its rays' hits (`hits`: the band's rows, `spp` per pixel;
+    /// shorter for a last band of fewer rows). Rows beyond what `hits` holds are left as
+    /// they are.
+    pub fn measure(&self, band: &mut MeasureBand, hits: &[Option<Hit>]) {
+        let g = self.inputs.grid;
+        let w = g.width() as usize;
+        let spp = g.samples_per_pixel();
+        let rows = (hits.len() / (w * spp)).min(band.raw.len() / w);
+        for r in 0..rows {
+            let y = band.index * BAND_ROWS + r;
+            let span = r * w..(r + 1) * w;
+            self.measure_row(
+                y,
+                &hits[r * w * spp..(r + 1) * w * spp],
+                &mut band.raw[span.clone()],
+                &mut band.amplitude[span.clone()],
+                &mut band.sigma_m[span.clone()],
+                &mut band.flags[span],
+                band.scratch,
+            );
+        }
+    }
+
+    /// Row `y` from its hits (`spp` per pixel).
+    #[allow(clippy::too_many_arguments)]
+    fn measure_row(
+        &self,
+        y: usize,
+        row_hits: &[Option<Hit>],
+        raw: &mut [u16],
+        amp: &mut [u16],
+        sigma: &mut [f32],
+        fl: &mut [u8],
+        scratch: &mut [f32],
+    ) {
+        let inputs = &self.inputs;
+        let g = inputs.grid;
+        let w = g.width() as usize;
+        let spp = g.samples_per_pixel();
+        let falloff = self.falloff;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(
+            inputs.seed
+                ^ inputs.frame.wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                ^ (y as u64).wrapping_mul(0xd1b5_4a32_d192_ed03),
+        );
+        let pixel = |x: usize| {
+            let pix = y * w + x;
+            PixelRays {
+                hits: &row_hits[x * spp..(x + 1) * spp],
+                first_ray: pix * spp,
+                grid: g,
+                albedo: inputs.albedo,
+                falloff,
+                phase_hits: inputs
+                    .phase_hits
+                    .map(|p| p.map(|h| &h[pix * spp..(pix + 1) * spp])),
+                multipath: inputs.multipath,
+            }
+        };
+        if let (true, SensorModel::Physical(rad)) = (self.gated, self.model) {
+            let (noise, _) = scratch.split_at_mut(2 * w);
+            normal::fill_standard_normal(&mut rng, noise);
+            if self.path == Path::PerPixel {
+                for x in 0..w {
+                    let r = gated::measure_pixel(
+                        inputs.profile,
+                        &rad,
+                        &pixel(x),
+                        [scratch[x], scratch[w + x]],
+                    );
+                    (raw[x], amp[x], sigma[x], fl[x]) =
+                        (r.raw, amplitude_count(r.amplitude_e), r.sigma_m, r.flags);
                 }
-            };
-            if let (true, SensorModel::Physical(rad)) = (gated, model) {
-                let (noise, _) = scratch.split_at_mut(2 * w);
-                normal::fill_standard_normal(&mut rng, noise);
-                if path == Path::PerPixel {
-                    for x in 0..w {
-                        let r = gated::measure_pixel(
-                            inputs.profile,
-                            &rad,
-                            &pixel(x),
-                            [scratch[x], scratch[w + x]],
-                        );
-                        (raw[x], amp[x], sigma[x], fl[x]) =
-                            (r.raw, amplitude_count(r.amplitude_e), r.sigma_m, r.flags);
-                    }
-                    return;
-                }
-                let row = gated::RowInputs {
-                    hits: &inputs.hits[y * w * spp..(y + 1) * w * spp],
-                    first_ray: y * w * spp,
-                    spp,
-                    grid: g,
-                    albedo: inputs.albedo,
-                    falloff,
-                    centre_z: &centre_z[y * w..(y + 1) * w],
-                };
-                gated::measure_row(inputs.profile, &rad, &row, scratch, raw, amp, sigma, fl);
                 return;
             }
-            for x in 0..w {
-                let rays = pixel(x);
-                let r = match model {
-                    SensorModel::Ideal => ideal::measure_pixel(inputs.profile, &rays),
-                    SensorModel::Physical(rad) => match &inputs.profile.principle {
-                        MeasurementPrinciple::ContinuousWave { modulation_hz } => {
-                            cw::measure_pixel(inputs.profile, &rad, modulation_hz, &rays, &mut rng)
-                        }
-                        // Measured by rows above.
-                        MeasurementPrinciple::RangeGated { .. } => PixelResult::default(),
-                    },
-                };
-                raw[x] = r.raw;
-                amp[x] = amplitude_count(r.amplitude_e);
-                sigma[x] = r.sigma_m;
-                fl[x] = r.flags;
-            }
-        });
+            let row = gated::RowInputs {
+                hits: row_hits,
+                first_ray: y * w * spp,
+                spp,
+                grid: g,
+                albedo: inputs.albedo,
+                falloff,
+                centre_z: &self.centre_z[y * w..(y + 1) * w],
+            };
+            gated::measure_row(inputs.profile, &rad, &row, scratch, raw, amp, sigma, fl);
+            return;
+        }
+        for x in 0..w {
+            let rays = pixel(x);
+            let r = match self.model {
+                SensorModel::Ideal => ideal::measure_pixel(inputs.profile, &rays),
+                SensorModel::Physical(rad) => match &inputs.profile.principle {
+                    MeasurementPrinciple::ContinuousWave { modulation_hz } => {
+                        cw::measure_pixel(inputs.profile, &rad, modulation_hz, &rays, &mut rng)
+                    }
+                    // Measured by rows above.
+                    MeasurementPrinciple::RangeGated { .. } => PixelResult::default(),
+                },
+            };
+            raw[x] = r.raw;
+            amp[x] = amplitude_count(r.amplitude_e);
+            sigma[x] = r.sigma_m;
+            fl[x] = r.flags;
+        }
+    }
+}
+
+impl SensorOutputs {
+    /// Writes the measured codes into `frame`'s samples (its size is the grid's, checked
+    /// when the measurement started).
+    pub fn write_samples(&self, frame: &mut DepthFrame) {
         match frame.samples_mut() {
             DepthSamples::Codes8(v) => v
                 .iter_mut()
-                .zip(&out.raw)
+                .zip(&self.raw)
                 .for_each(|(s, &r)| *s = r.min(255) as u8),
-            DepthSamples::Unit16(v) => v.copy_from_slice(&out.raw),
+            DepthSamples::Unit16(v) => v.iter_mut().zip(&self.raw).for_each(|(s, &r)| *s = r),
         }
-        Ok(())
     }
 }
 
