@@ -866,11 +866,21 @@ impl Caster {
         mut best: f32,
         hints: &mut [u32; HINTS],
     ) -> Option<(usize, u32, f32)> {
+        // Where the ray crosses the plane z = 1 (NaN for a ray not going forward, which
+        // the comparisons below then never cull).
+        let (sx, sy) = (dir.x / dir.z, dir.y / dir.z);
         let mut found = None;
         for &pi in items {
             let p = &self.prepared[pi as usize];
             if p.near >= best {
                 break;
+            }
+            // Outside the padded image of the instance's box: the box tests below would
+            // reject it too, at several times the cost.
+            if let Some([x0, x1, y0, y1]) = p.image {
+                if sx < x0 || sx > x1 || sy < y0 || sy > y1 {
+                    continue;
+                }
             }
             let slot = p.object as usize % HINTS;
             let high = p.object as u32 / HINTS as u32;
