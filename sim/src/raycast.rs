@@ -55,6 +55,8 @@ pub struct BlasMesh {
     normals: Vec<Vec3A>,
     /// Per triangle (BVH order): plane and edge planes for the walk over convex meshes.
     walk_tris: Vec<WalkTri>,
+    /// Per triangle (BVH order): what the walk needs of it besides its planes.
+    walk_links: Vec<WalkLinks>,
     /// The mesh is a closed convex polyhedron with outward winding: a ray from outside that
     /// hits one of its triangles from the front has found its only entry, the closest hit.
     convex: bool,
@@ -145,12 +147,13 @@ impl BlasMesh {
         Self {
             bvh,
             normals: tris.iter().map(|t| t.compute_normal()).collect(),
-            walk_tris: tris
+            walk_tris: tris.iter().map(WalkTri::new).collect(),
+            walk_links: tris
                 .iter()
                 .zip(&nb)
-                .map(|(t, n)| WalkTri {
+                .map(|(t, n)| WalkLinks {
+                    grazing: WalkLinks::grazing(t),
                     next: *n,
-                    ..WalkTri::new(t)
                 })
                 .collect(),
             tris,
@@ -182,7 +185,10 @@ impl BlasMesh {
         let mut cur = start;
         let mut prev = start;
         for step in 0..WALK_STEPS {
-            let Some(w) = self.walk_tris.get(cur as usize) else {
+            let (Some(w), Some(links)) = (
+                self.walk_tris.get(cur as usize),
+                self.walk_links.get(cur as usize),
+            ) else {
                 return Walk::GiveUp(prev);
             };
             // Lanes 0–2: the edge lines; lane 3: the triangle's plane. So `eo` holds each
@@ -216,7 +222,7 @@ impl BlasMesh {
                     Walk::Miss(cur)
                 };
             }
-            if worst < -w.grazing * nd {
+            if worst < -links.grazing * nd {
                 // Too close to an edge to trust the sign: let the BVH decide.
                 return Walk::GiveUp(cur);
             }
@@ -225,7 +231,7 @@ impl BlasMesh {
                 as usize)
                 .min(2);
             prev = cur;
-            cur = w.next[edge];
+            cur = links.next[edge];
         }
         Walk::GiveUp(prev)
     }
@@ -318,7 +324,9 @@ fn intersect_watertight(tri: &Triangle, ray: &Ray) -> f32 {
 
 /// A triangle as the walk needs it: its plane `n·p = w` (unit `n`) and the three in-plane
 /// edge lines `e_k·p = w_k` (`e_k` inward, unit), edge k running from vertex k to k + 1.
+/// One cache line, so a walk step loads one line of planes.
 #[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
 struct WalkTri {
     /// The three edge lines in lanes 0–2 and the plane in lane 3 (x, y, z of the unit
     /// normals, and the offsets).
@@ -326,10 +334,23 @@ struct WalkTri {
     ey: glam::Vec4,
     ez: glam::Vec4,
     ew: glam::Vec4,
+}
+
+/// The rest of what the walk reads of a triangle, kept apart from its planes so those fill
+/// one cache line.
+#[derive(Debug, Clone, Copy)]
+struct WalkLinks {
     /// Distance from an edge under which the walk does not trust the side test, m.
     grazing: f32,
     /// The triangles across edges 0, 1, 2 (`u32::MAX`: none).
     next: [u32; 3],
+}
+
+impl WalkLinks {
+    fn grazing(t: &Triangle) -> f32 {
+        let size = (t.v1 - t.v0).length().max((t.v2 - t.v0).length());
+        1e-6 + 1e-5 * size
+    }
 }
 
 impl WalkTri {
@@ -344,14 +365,11 @@ impl WalkTri {
         let lane = |f: fn(&glam::Vec4) -> f32| {
             glam::Vec4::new(f(&edges[0]), f(&edges[1]), f(&edges[2]), f(&plane))
         };
-        let size = (t.v1 - t.v0).length().max((t.v2 - t.v0).length());
         Self {
             ex: lane(|e| e.x),
             ey: lane(|e| e.y),
             ez: lane(|e| e.z),
             ew: lane(|e| e.w),
-            grazing: 1e-6 + 1e-5 * size,
-            next: [u32::MAX; 3],
         }
     }
 }
