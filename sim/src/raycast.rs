@@ -619,6 +619,49 @@ impl TileCache {
     }
 }
 
+/// A whole [`Caster::tile_rows`] pass, to be split into its tile rows.
+#[derive(Debug)]
+pub struct TileRows<'a> {
+    caster: &'a Caster,
+    hits: &'a mut [Option<Hit>],
+    holds_static: &'a mut [bool],
+}
+
+impl<'a> TileRows<'a> {
+    /// The tile rows, top to bottom, for casting on the current rayon pool.
+    pub fn into_par_iter(self) -> impl IndexedParallelIterator<Item = TileRow<'a>> {
+        let caster = self.caster;
+        self.hits
+            .par_chunks_mut(caster.tile_row_rays())
+            .zip(
+                self.holds_static
+                    .par_chunks_mut(caster.grid.tiles_x as usize),
+            )
+            .enumerate()
+            .map(move |(ty, (hits, holds_static))| TileRow {
+                caster,
+                ty: ty as u32,
+                hits,
+                holds_static,
+            })
+    }
+
+    /// The tile rows, top to bottom, for casting on the calling thread.
+    pub fn into_serial_iter(self) -> impl Iterator<Item = TileRow<'a>> {
+        let caster = self.caster;
+        self.hits
+            .chunks_mut(caster.tile_row_rays())
+            .zip(self.holds_static.chunks_mut(caster.grid.tiles_x as usize))
+            .enumerate()
+            .map(move |(ty, (hits, holds_static))| TileRow {
+                caster,
+                ty: ty as u32,
+                hits,
+                holds_static,
+            })
+    }
+}
+
 /// One tile row's share of a [`Caster::tile_rows`] pass.
 #[derive(Debug)]
 pub struct TileRow<'a> {
@@ -815,7 +858,7 @@ impl Caster {
     /// Tests one instance: world box, then the ray in the instance's frame against its
     /// tight local box, then its triangles. Returns (t, triangle) when nearer than `best`.
     #[inline(always)]
-    fn test_instance(
+    fn test_instance<const WORLD_BOX: bool>(
         &self,
         p: &Prepared,
         origin: Vec3A,
@@ -824,9 +867,11 @@ impl Caster {
         best: f32,
         hint: &mut Option<u32>,
     ) -> Option<(f32, u32)> {
-        let (tn, tf) = slab(p.lo, p.hi, origin, inv);
-        if tn > tf || tn >= best {
-            return None;
+        if WORLD_BOX {
+            let (tn, tf) = slab(p.lo, p.hi, origin, inv);
+            if tn > tf || tn >= best {
+                return None;
+            }
         }
         let mesh = &self.meshes[p.mesh as usize];
         let lo = p.to_local.transform_point3a(origin);
@@ -907,7 +952,9 @@ impl Caster {
                 .map(|h| h & 0xf_ffff)
                 .or((p.seed != u32::MAX).then_some(p.seed));
             let before = h;
-            if let Some((t, prim)) = self.test_instance(p, Vec3A::ZERO, dir, inv, best, &mut h) {
+            if let Some((t, prim)) =
+                self.test_instance::<false>(p, Vec3A::ZERO, dir, inv, best, &mut h)
+            {
                 best = t;
                 found = Some((pi as usize, prim, t));
             }
@@ -931,7 +978,9 @@ impl Caster {
         let inv = safe_inv(dir);
         let mut found = None;
         for (pi, p) in list.iter().enumerate() {
-            if let Some((t, prim)) = self.test_instance(p, origin, dir, inv, best, &mut None) {
+            if let Some((t, prim)) =
+                self.test_instance::<true>(p, origin, dir, inv, best, &mut None)
+            {
                 best = t;
                 found = Some((pi, prim, t));
             }
@@ -957,7 +1006,7 @@ impl Caster {
     /// samples per pixel). Runs on the current rayon pool: tile rows are independent, so the
     /// result is the same on any number of threads. `out.len()` must equal the grid's.
     pub fn cast_all(&self, out: &mut [Option<Hit>], cache: &mut TileCache) {
-        self.tile_rows(out, cache).for_each(|row| {
+        self.tile_rows(out, cache).into_par_iter().for_each(|row| {
             row.cast();
         });
     }
@@ -975,18 +1024,14 @@ impl Caster {
         &'a self,
         out: &'a mut [Option<Hit>],
         cache: &'a mut TileCache,
-    ) -> impl IndexedParallelIterator<Item = TileRow<'a>> + 'a {
+    ) -> TileRows<'a> {
         let g = &self.grid;
         cache.reset_unless(self.static_epoch, (g.tiles_x * g.tiles_y) as usize);
-        out.par_chunks_mut(self.tile_row_rays())
-            .zip(cache.holds_static.par_chunks_mut(g.tiles_x as usize))
-            .enumerate()
-            .map(move |(ty, (hits, holds_static))| TileRow {
-                caster: self,
-                ty: ty as u32,
-                hits,
-                holds_static,
-            })
+        TileRows {
+            caster: self,
+            hits: out,
+            holds_static: &mut cache.holds_static,
+        }
     }
 
     /// [`Caster::cast_all`] on the calling thread only, with nothing known of `out`.

@@ -9,11 +9,11 @@ use glam::Vec3;
 use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError, StreamInfo};
 
 use crate::objects::Label;
-use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid, TileCache};
+use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid, TileCache, TileRow};
 use crate::scene::{Scene, SceneSpec};
 use rayon::prelude::*;
 
-use crate::sensor::{SensorInputs, SensorModel, SensorOutputs, BAND_ROWS};
+use crate::sensor::{MeasureBand, SensorInputs, SensorModel, SensorOutputs, BAND_ROWS};
 use crate::truth::{HandTruth, TouchPlane, Truth};
 use crate::{Side, SimError};
 
@@ -247,22 +247,32 @@ impl Simulator {
         let (caster, hits, cache) = (&self.caster, &mut self.hits, &mut self.tile_caches[0]);
         // Each tile row is measured and labelled right after it is cast, while its hits
         // are still in cache.
-        self.pool.install(|| {
-            caster
-                .tile_rows(hits, cache)
-                .zip(bands)
-                .zip(truth.labels.par_chunks_mut(w * BAND_ROWS))
-                .for_each(|((row, mut band), labels)| {
-                    let hits = row.cast();
-                    ctx.measure(&mut band, hits);
-                    for (l, px) in labels.iter_mut().zip(hits.chunks_exact(spp)) {
-                        *l = match px[spp / 2] {
-                            Some(h) => objects[h.object as usize].label as u8,
-                            None => Label::Background as u8,
-                        };
-                    }
-                })
-        });
+        let job = |((row, mut band), labels): ((TileRow, MeasureBand), &mut [u8])| {
+            let hits = row.cast();
+            ctx.measure(&mut band, hits);
+            for (l, px) in labels.iter_mut().zip(hits.chunks_exact(spp)) {
+                *l = match px[spp / 2] {
+                    Some(h) => objects[h.object as usize].label as u8,
+                    None => Label::Background as u8,
+                };
+            }
+        };
+        let (rows, label_rows) = (caster.tile_rows(hits, cache), w * BAND_ROWS);
+        if self.config.threads == 1 {
+            // On the calling thread: handing one frame to a one-thread pool and back costs
+            // two thread wake-ups.
+            rows.into_serial_iter()
+                .zip(bands.into_serial_iter())
+                .zip(truth.labels.chunks_mut(label_rows))
+                .for_each(job);
+        } else {
+            self.pool.install(|| {
+                rows.into_par_iter()
+                    .zip(bands.into_par_iter())
+                    .zip(truth.labels.par_chunks_mut(label_rows))
+                    .for_each(job)
+            });
+        }
         self.outputs.write_samples(frame);
         if matches!(self.config.sensor, SensorModel::Physical(_)) {
             frame.fill_amplitude(&self.outputs.amplitude)?;

@@ -217,6 +217,7 @@ impl SensorModel {
         let (ctx, bands) = self.bands(inputs, frame, out, path)?;
         let band_rays = ctx.band_rays();
         bands
+            .into_par_iter()
             .zip(inputs.hits.par_chunks(band_rays))
             .for_each(|(mut band, hits)| ctx.measure(&mut band, hits));
         out.write_samples(frame);
@@ -224,8 +225,8 @@ impl SensorModel {
     }
 
     /// Starts a measurement in bands of [`BAND_ROWS`] rows: checks the frame's size, sizes
-    /// `out` and its per-ray caches, and returns what every band reads with one
-    /// [`MeasureBand`] per band, in order. Measure each band with [`BandContext::measure`]
+    /// `out` and its per-ray caches, and returns what every band reads with the bands'
+    /// outputs ([`Bands`]: one [`MeasureBand`] per band, in order). Measure each band with [`BandContext::measure`]
     /// (in any order, on any thread: each row's noise has its own seed), then write the
     /// frame with [`SensorOutputs::write_samples`]. `inputs.hits` is not read: each band is
     /// given its own. This lets the caller measure a band while its hits are still in
@@ -235,13 +236,7 @@ impl SensorModel {
         inputs: &SensorInputs<'a>,
         frame: &DepthFrame,
         out: &'a mut SensorOutputs,
-    ) -> Result<
-        (
-            BandContext<'a>,
-            impl IndexedParallelIterator<Item = MeasureBand<'a>>,
-        ),
-        SimError,
-    > {
+    ) -> Result<(BandContext<'a>, Bands<'a>), SimError> {
         self.bands(inputs, frame, out, Path::Fast)
     }
 
@@ -251,13 +246,7 @@ impl SensorModel {
         frame: &DepthFrame,
         out: &'a mut SensorOutputs,
         path: Path,
-    ) -> Result<
-        (
-            BandContext<'a>,
-            impl IndexedParallelIterator<Item = MeasureBand<'a>>,
-        ),
-        SimError,
-    > {
+    ) -> Result<(BandContext<'a>, Bands<'a>), SimError> {
         let g = inputs.grid;
         if (frame.width(), frame.height()) != (g.width(), g.height())
             || inputs
@@ -319,25 +308,82 @@ impl SensorModel {
             gated,
             path,
         };
-        let band = w * BAND_ROWS;
-        let bands = raw
-            .par_chunks_mut(band)
-            .zip(amplitude.par_chunks_mut(band))
-            .zip(sigma_m.par_chunks_mut(band))
-            .zip(flags.par_chunks_mut(band))
-            .zip(row_scratch.par_chunks_mut(w * runs))
-            .enumerate()
-            .map(
-                |(index, ((((raw, amplitude), sigma_m), flags), scratch))| MeasureBand {
-                    index,
-                    raw,
-                    amplitude,
-                    sigma_m,
-                    flags,
-                    scratch,
-                },
-            );
+        let bands = Bands {
+            raw,
+            amplitude,
+            sigma_m,
+            flags,
+            scratch: row_scratch,
+            band: w * BAND_ROWS,
+            scratch_len: w * runs,
+        };
         Ok((ctx, bands))
+    }
+}
+
+/// The outputs of a measurement, to be split into bands ([`SensorModel::measure_bands`]).
+#[derive(Debug)]
+pub struct Bands<'a> {
+    raw: &'a mut [u16],
+    amplitude: &'a mut [u16],
+    sigma_m: &'a mut [f32],
+    flags: &'a mut [u8],
+    scratch: &'a mut [f32],
+    /// Pixels per band.
+    band: usize,
+    /// Scratch per band.
+    scratch_len: usize,
+}
+
+/// A band from its parts, as the chunk iterators zip them.
+#[allow(clippy::type_complexity)]
+fn band_from<'a>(
+    (index, ((((raw, amplitude), sigma_m), flags), scratch)): (
+        usize,
+        (
+            (
+                ((&'a mut [u16], &'a mut [u16]), &'a mut [f32]),
+                &'a mut [u8],
+            ),
+            &'a mut [f32],
+        ),
+    ),
+) -> MeasureBand<'a> {
+    MeasureBand {
+        index,
+        raw,
+        amplitude,
+        sigma_m,
+        flags,
+        scratch,
+    }
+}
+
+impl<'a> Bands<'a> {
+    /// The bands, top to bottom, for measuring on the current rayon pool.
+    pub fn into_par_iter(self) -> impl IndexedParallelIterator<Item = MeasureBand<'a>> {
+        let b = self.band;
+        self.raw
+            .par_chunks_mut(b)
+            .zip(self.amplitude.par_chunks_mut(b))
+            .zip(self.sigma_m.par_chunks_mut(b))
+            .zip(self.flags.par_chunks_mut(b))
+            .zip(self.scratch.par_chunks_mut(self.scratch_len))
+            .enumerate()
+            .map(band_from)
+    }
+
+    /// The bands, top to bottom, for measuring on the calling thread.
+    pub fn into_serial_iter(self) -> impl Iterator<Item = MeasureBand<'a>> {
+        let b = self.band;
+        self.raw
+            .chunks_mut(b)
+            .zip(self.amplitude.chunks_mut(b))
+            .zip(self.sigma_m.chunks_mut(b))
+            .zip(self.flags.chunks_mut(b))
+            .zip(self.scratch.chunks_mut(self.scratch_len))
+            .enumerate()
+            .map(band_from)
     }
 }
 
