@@ -294,10 +294,6 @@ impl Simulator {
         truth.frame = i;
         truth.time_s = self.frame_time(i);
         let objects = self.scene.objects();
-        let mut counts = [0u32; 5];
-        for &l in &truth.labels {
-            counts[l as usize] += 1;
-        }
         truth.hands.clear();
         let Some(user) = self.scene.user() else {
             return;
@@ -333,7 +329,9 @@ impl Simulator {
                 fingertip_m: tip.to_array(),
                 palm_px: k.project(palm.to_array()),
                 fingertip_px: tip_px,
-                visible_pixels: counts[label as usize],
+                // A comparison per pixel (vectorised), not a histogram: every increment
+                // of a histogram's background count waits for the one before.
+                visible_pixels: count_equal(&truth.labels, label as u8),
                 fingertip_visible,
                 plane_distance_m: self
                     .config
@@ -365,6 +363,16 @@ impl Simulator {
             next: 0,
         }
     }
+}
+
+/// How many of `values` equal `v`.
+fn count_equal(values: &[u8], v: u8) -> u32 {
+    // Per-lane byte sums over blocks short enough not to overflow, so the comparison
+    // vectorises (a plain count is a scalar loop).
+    values
+        .chunks(255)
+        .map(|block| block.iter().map(|&x| (x == v) as u8).sum::<u8>() as u32)
+        .sum()
 }
 
 /// The simulator as a frame source.
@@ -451,5 +459,19 @@ pub fn reference_config() -> SimConfig {
         threads: 1,
         phase_interval_s: None,
         multipath_patches: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The blocked, vectorised count equals a plain count, across block edges.
+        #[test]
+        fn count_equal_counts(values in prop::collection::vec(0u8..5, 0..2000), v in 0u8..5) {
+            let plain = values.iter().filter(|&&x| x == v).count() as u32;
+            prop_assert_eq!(super::count_equal(&values, v), plain);
+        }
     }
 }
