@@ -191,6 +191,12 @@ impl BlasMesh {
             ) else {
                 return Walk::GiveUp(prev);
             };
+            // The next step, or the next ray's first, goes to one of the neighbours: fetch
+            // their planes now, while this one is tested (each triangle is about a pixel, so
+            // a walk keeps reaching triangles no recent ray has touched).
+            for &n in &links.next {
+                self.prefetch(n);
+            }
             // Lanes 0–2: the edge lines; lane 3: the triangle's plane. So `eo` holds each
             // line's (and the plane's) signed distance of the eye, and `ed` the direction's
             // component along each normal: lane 3 of `ed` is n·d.
@@ -234,6 +240,27 @@ impl BlasMesh {
             cur = links.next[edge];
         }
         Walk::GiveUp(prev)
+    }
+
+    /// Asks the cache for triangle `i`'s walk data (no effect on results; none for an index
+    /// out of range).
+    #[inline(always)]
+    fn prefetch(&self, i: u32) {
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(t), Some(l)) = (
+            self.walk_tris.get(i as usize),
+            self.walk_links.get(i as usize),
+        ) {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            // SAFETY: SSE is part of every x86_64 target, and a prefetch reads nothing
+            // (both pointers come from references anyway).
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>((t as *const WalkTri).cast());
+                _mm_prefetch::<_MM_HINT_T0>((l as *const WalkLinks).cast());
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = i;
     }
 
     /// Closest hit of a ray given in the mesh's frame, nearer than `ray.tmax`: (t, triangle).
