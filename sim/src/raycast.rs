@@ -50,10 +50,8 @@ pub struct BlasMesh {
     bvh: Option<CwBvh>,
     /// Triangles in BVH primitive order.
     tris: Vec<Triangle>,
-    /// Per triangle (BVH order): unit geometric normal (right-hand rule, outward for the
-    /// generators' meshes).
-    normals: Vec<Vec3A>,
-    /// Per triangle (BVH order): plane and edge planes for the walk over convex meshes.
+    /// Per triangle (BVH order): plane and edge planes for the walk over convex meshes; the
+    /// plane gives every hit its normal.
     walk_tris: Vec<WalkTri>,
     /// Per triangle (BVH order): what the walk needs of it besides its planes.
     walk_links: Vec<WalkLinks>,
@@ -146,7 +144,6 @@ impl BlasMesh {
         let nb = neighbours(mesh, &order);
         Self {
             bvh,
-            normals: tris.iter().map(|t| t.compute_normal()).collect(),
             walk_tris: tris.iter().map(WalkTri::new).collect(),
             walk_links: tris
                 .iter()
@@ -349,7 +346,8 @@ fn intersect_watertight(tri: &Triangle, ray: &Ray) -> f32 {
     }
 }
 
-/// A triangle as the walk needs it: its plane `n·p = w` (unit `n`) and the three in-plane
+/// A triangle as the walk needs it: its plane `n·p = w` (unit `n`, right-hand rule: outward
+/// for the generators' meshes; also the normal hits report) and the three in-plane
 /// edge lines `e_k·p = w_k` (`e_k` inward, unit), edge k running from vertex k to k + 1.
 /// One cache line, so a walk step loads one line of planes.
 #[derive(Debug, Clone, Copy)]
@@ -1016,7 +1014,10 @@ impl Caster {
     }
 
     fn make_hit(&self, p: &Prepared, prim: u32, t: f32, dir: Vec3A) -> Hit {
-        let n_local = self.meshes[p.mesh as usize].normals[prim as usize];
+        // The plane lane of the walk data: the triangle's unit normal, already in cache
+        // when a walk found the hit.
+        let w = &self.meshes[p.mesh as usize].walk_tris[prim as usize];
+        let n_local = Vec3A::new(w.ex.w, w.ey.w, w.ez.w);
         // A rotation keeps the normal unit.
         let mut n = p.rot_to_world * n_local;
         if n.dot(dir) > 0.0 {
