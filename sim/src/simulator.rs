@@ -11,8 +11,6 @@ use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError, StreamInfo
 use crate::objects::Label;
 use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid, TileCache, TileRow};
 use crate::scene::{Scene, SceneSpec};
-use rayon::prelude::*;
-
 use crate::sensor::{MeasureBand, SensorInputs, SensorModel, SensorOutputs, BAND_ROWS};
 use crate::truth::{HandTruth, TouchPlane, Truth};
 use crate::{Side, SimError};
@@ -222,6 +220,30 @@ impl Simulator {
             }
         }
         self.prepare(i);
+        self.cast_measure_label(i, frame, truth)?;
+        self.outputs.write_samples(frame);
+        if matches!(self.config.sensor, SensorModel::Physical(_)) {
+            frame.fill_amplitude(&self.outputs.amplitude)?;
+        }
+        frame.sequence = i;
+        frame.timestamp_s = self.frame_time(i);
+        self.fill_truth(i, truth);
+        // The sensor rewrites every pixel of its buffers each frame, so the truth can take
+        // them and hand its old ones back instead of copying.
+        std::mem::swap(&mut truth.flags, &mut self.outputs.flags);
+        std::mem::swap(&mut truth.sigma_m, &mut self.outputs.sigma_m);
+        Ok(())
+    }
+
+    /// Casts frame `i`'s rays (the scene posed), measures them and writes the truth's
+    /// labels, one tile row at a time: each row is measured and labelled right after it is
+    /// cast, while its hits are still in cache. Leaves the samples in the sensor outputs.
+    fn cast_measure_label(
+        &mut self,
+        i: u64,
+        frame: &DepthFrame,
+        truth: &mut Truth,
+    ) -> Result<(), SimError> {
         let phase_hits = match self.phase_hits.as_slice() {
             [a, b, c] => Some([a.as_slice(), b.as_slice(), c.as_slice()]),
             _ => None,
@@ -245,8 +267,6 @@ impl Simulator {
         truth.labels.resize(w * grid.height() as usize, 0);
         let objects = self.scene.objects();
         let (caster, hits, cache) = (&self.caster, &mut self.hits, &mut self.tile_caches[0]);
-        // Each tile row is measured and labelled right after it is cast, while its hits
-        // are still in cache.
         let job = |((row, mut band), labels): ((TileRow, MeasureBand), &mut [u8])| {
             let hits = row.cast();
             ctx.measure(&mut band, hits);
@@ -257,33 +277,36 @@ impl Simulator {
                 };
             }
         };
-        let (rows, label_rows) = (caster.tile_rows(hits, cache), w * BAND_ROWS);
-        if self.config.threads == 1 {
-            // On the calling thread: handing one frame to a one-thread pool and back costs
-            // two thread wake-ups.
-            rows.into_serial_iter()
-                .zip(bands.into_serial_iter())
-                .zip(truth.labels.chunks_mut(label_rows))
-                .for_each(job);
+        // The tile rows go to whichever thread asks next, the calling thread among them:
+        // it works instead of sleeping while the pool does, and a row that is slow (the
+        // person's) does not hold up a fixed share. Rows are independent, so the bytes are
+        // the same on any number of threads.
+        let rows = caster
+            .tile_rows(hits, cache)
+            .into_serial_iter()
+            .zip(bands.into_serial_iter())
+            .zip(truth.labels.chunks_mut(w * BAND_ROWS));
+        let queue = std::sync::Mutex::new(rows);
+        let drain = || loop {
+            // A poisoned lock means another thread's row panicked; the scope re-raises it.
+            let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+            match next {
+                Some(row) => job(row),
+                None => break,
+            }
+        };
+        let helpers = self.pool.current_num_threads().saturating_sub(1);
+        if helpers == 0 {
+            // Handing a frame to a pool and back costs thread wake-ups.
+            drain();
         } else {
-            self.pool.install(|| {
-                rows.into_par_iter()
-                    .zip(bands.into_par_iter())
-                    .zip(truth.labels.par_chunks_mut(label_rows))
-                    .for_each(job)
+            self.pool.in_place_scope(|scope| {
+                for _ in 0..helpers {
+                    scope.spawn(|_| drain());
+                }
+                drain();
             });
         }
-        self.outputs.write_samples(frame);
-        if matches!(self.config.sensor, SensorModel::Physical(_)) {
-            frame.fill_amplitude(&self.outputs.amplitude)?;
-        }
-        frame.sequence = i;
-        frame.timestamp_s = self.frame_time(i);
-        self.fill_truth(i, truth);
-        // The sensor rewrites every pixel of its buffers each frame, so the truth can take
-        // them and hand its old ones back instead of copying.
-        std::mem::swap(&mut truth.flags, &mut self.outputs.flags);
-        std::mem::swap(&mut truth.sigma_m, &mut self.outputs.sigma_m);
         Ok(())
     }
 
