@@ -1,10 +1,15 @@
 //! Whole frames of the reference scene (one person, Zcam 320×240): pose, prepare, cast,
 //! measure with the sensor model, fill the ground truth. `ideal` is the simple reference
 //! (exact distances); `physical` adds the range-gated noise model.
+//!
+//! The `sensor_320x240` group times the range-gated measurement alone on one frame's hits:
+//! the row path against its per-pixel definition (`SensorModel::measure_reference`, the
+//! same bytes).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use vts_sim::sensor::{Radiometry, SensorModel};
+use vts_sim::raycast::{BlasMesh, Caster, RayGrid};
+use vts_sim::sensor::{Radiometry, SensorInputs, SensorModel, SensorOutputs};
 use vts_sim::Simulator;
 
 fn sim(physical: bool, sub: u32, threads: usize) -> Simulator {
@@ -39,6 +44,53 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    g.finish();
+
+    let cfg = vts_sim::simulator::reference_config();
+    let mut scene = vts_sim::Scene::build(&cfg.scene, cfg.duration_s, cfg.seed).expect("scene");
+    let p = &cfg.profile;
+    let grid = RayGrid::new(&p.intrinsics, p.width, p.height, 1);
+    let mut caster = Caster::new(scene.meshes().iter().map(BlasMesh::new).collect(), grid);
+    caster.set_static(scene.static_instances());
+    let mut instances = Vec::new();
+    scene.pose(0.9, &mut instances);
+    caster.prepare(&instances);
+    let mut hits = vec![None; caster.grid().len()];
+    caster.cast_all_serial(&mut hits);
+    let albedo: Vec<f32> = scene.objects().iter().map(|o| o.albedo).collect();
+    let model = SensorModel::Physical(Radiometry::for_profile(p));
+    let inputs = SensorInputs {
+        profile: p,
+        grid: caster.grid(),
+        hits: &hits,
+        phase_hits: None,
+        multipath: None,
+        albedo: &albedo,
+        seed: 1,
+        frame: 27,
+    };
+    let mut frame =
+        vts_camera::DepthFrame::new_invalid(p.width, p.height, p.encoding, p.kind).expect("frame");
+    let mut out = SensorOutputs::default();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let mut g = c.benchmark_group("sensor_320x240");
+    g.bench_function("gated_rows", |b| {
+        b.iter(|| {
+            pool.install(|| model.measure(&inputs, &mut frame, &mut out))
+                .expect("measure");
+            black_box(&frame);
+        })
+    });
+    g.bench_function("gated_per_pixel_reference", |b| {
+        b.iter(|| {
+            pool.install(|| model.measure_reference(&inputs, &mut frame, &mut out))
+                .expect("measure");
+            black_box(&frame);
+        })
+    });
     g.finish();
 }
 
