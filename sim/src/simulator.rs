@@ -277,8 +277,7 @@ impl Simulator {
                 };
             }
         };
-        // The tile rows go to whichever thread asks next, the calling thread among them:
-        // it works instead of sleeping while the pool does, and a row that is slow (the
+        // The tile rows go to whichever thread asks next, so a row that is slow (the
         // person's) does not hold up a fixed share. Rows are independent, so the bytes are
         // the same on any number of threads.
         let rows = caster
@@ -297,14 +296,20 @@ impl Simulator {
         };
         let helpers = self.pool.current_num_threads().saturating_sub(1);
         if helpers == 0 {
-            // Handing a frame to a pool and back costs thread wake-ups.
+            // One thread: on the calling thread, as handing a frame to a pool and back
+            // costs two thread wake-ups.
             drain();
         } else {
-            self.pool.in_place_scope(|scope| {
-                for _ in 0..helpers {
-                    scope.spawn(|_| drain());
-                }
-                drain();
+            // On the pool's threads, the caller waiting: a caller that worked too would
+            // keep its core, and the woken helper often found none free until the frame
+            // was done (a quarter of frames went unhelped on this 2-core machine).
+            self.pool.install(|| {
+                rayon::scope(|scope| {
+                    for _ in 0..helpers {
+                        scope.spawn(|_| drain());
+                    }
+                    drain();
+                })
             });
         }
         Ok(())
