@@ -655,35 +655,26 @@ pub struct TileRows<'a> {
 impl<'a> TileRows<'a> {
     /// The tile rows, top to bottom, for casting on the current rayon pool.
     pub fn into_par_iter(self) -> impl IndexedParallelIterator<Item = TileRow<'a>> {
-        let caster = self.caster;
+        let (caster, rays, tiles) = (self.caster, self.caster.tile_row_rays(), self.tiles_x());
         self.hits
-            .par_chunks_mut(caster.tile_row_rays())
-            .zip(
-                self.holds_static
-                    .par_chunks_mut(caster.grid.tiles_x as usize),
-            )
+            .par_chunks_mut(rays)
+            .zip(self.holds_static.par_chunks_mut(tiles))
             .enumerate()
-            .map(move |(ty, (hits, holds_static))| TileRow {
-                caster,
-                ty: ty as u32,
-                hits,
-                holds_static,
-            })
+            .map(move |row| TileRow::new(caster, row))
     }
 
     /// The tile rows, top to bottom, for casting on the calling thread.
     pub fn into_serial_iter(self) -> impl Iterator<Item = TileRow<'a>> {
-        let caster = self.caster;
+        let (caster, rays, tiles) = (self.caster, self.caster.tile_row_rays(), self.tiles_x());
         self.hits
-            .chunks_mut(caster.tile_row_rays())
-            .zip(self.holds_static.chunks_mut(caster.grid.tiles_x as usize))
+            .chunks_mut(rays)
+            .zip(self.holds_static.chunks_mut(tiles))
             .enumerate()
-            .map(move |(ty, (hits, holds_static))| TileRow {
-                caster,
-                ty: ty as u32,
-                hits,
-                holds_static,
-            })
+            .map(move |row| TileRow::new(caster, row))
+    }
+
+    fn tiles_x(&self) -> usize {
+        self.caster.grid.tiles_x as usize
     }
 }
 
@@ -697,9 +688,19 @@ pub struct TileRow<'a> {
 }
 
 impl<'a> TileRow<'a> {
-    /// The tile row's number, from 0 at the top.
-    pub fn index(&self) -> usize {
-        self.ty as usize
+    /// Tile row `ty` with its slices of the hits and of the cache, as the chunk iterators
+    /// zip them.
+    #[allow(clippy::type_complexity)]
+    fn new(
+        caster: &'a Caster,
+        (ty, (hits, holds_static)): (usize, (&'a mut [Option<Hit>], &'a mut [bool])),
+    ) -> Self {
+        Self {
+            caster,
+            ty: ty as u32,
+            hits,
+            holds_static,
+        }
     }
 
     /// Casts the row's rays and returns their hits (the row's slice of the output).

@@ -403,13 +403,6 @@ pub struct MeasureBand<'a> {
     scratch: &'a mut [f32],
 }
 
-impl MeasureBand<'_> {
-    /// The band's number, from 0 at the top.
-    pub fn index(&self) -> usize {
-        self.index
-    }
-}
-
 /// What measuring any band reads: the frame's inputs and the per-ray caches.
 #[derive(Debug)]
 pub struct BandContext<'a> {
