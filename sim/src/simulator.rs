@@ -6,6 +6,7 @@
 //! threads with byte-identical results.
 
 use glam::Vec3;
+use rayon::prelude::*;
 use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError, StreamInfo};
 
 use crate::objects::Label;
@@ -303,13 +304,12 @@ impl Simulator {
             // On the pool's threads, the caller waiting: a caller that worked too would
             // keep its core, and the woken helper often found none free until the frame
             // was done (a quarter of frames went unhelped on this 2-core machine).
+            // One drain per thread, split by `join` (no job on the heap).
             self.pool.install(|| {
-                rayon::scope(|scope| {
-                    for _ in 0..helpers {
-                        scope.spawn(|_| drain());
-                    }
-                    drain();
-                })
+                (0..helpers + 1)
+                    .into_par_iter()
+                    .with_max_len(1)
+                    .for_each(|_| drain())
             });
         }
         Ok(())

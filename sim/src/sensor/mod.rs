@@ -226,11 +226,11 @@ impl SensorModel {
 
     /// Starts a measurement in bands of [`BAND_ROWS`] rows: checks the frame's size, sizes
     /// `out` and its per-ray caches, and returns what every band reads with the bands'
-    /// outputs ([`Bands`]: one [`MeasureBand`] per band, in order). Measure each band with [`BandContext::measure`]
-    /// (in any order, on any thread: each row's noise has its own seed), then write the
-    /// frame with [`SensorOutputs::write_samples`]. `inputs.hits` is not read: each band is
-    /// given its own. This lets the caller measure a band while its hits are still in
-    /// cache, right after casting them.
+    /// outputs ([`Bands`]: one [`MeasureBand`] per band, in order). Measure each band with
+    /// [`BandContext::measure`] (in any order, on any thread: each row's noise has its own
+    /// seed), then write the frame with [`SensorOutputs::write_samples`]. `inputs.hits` is
+    /// not read: each band is given its own. This lets the caller measure a band while its
+    /// hits are still in cache, right after casting them.
     pub fn measure_bands<'a>(
         &self,
         inputs: &SensorInputs<'a>,
