@@ -881,8 +881,10 @@ impl Caster {
         }
     }
 
-    /// Tests one instance: world box, then the ray in the instance's frame against its
-    /// tight local box, then its triangles. Returns (t, triangle) when nearer than `best`.
+    /// Tests one instance: world box (when `WORLD_BOX`; camera rays skip it, as their
+    /// image test and the tight local box reject all it would), then the ray in the
+    /// instance's frame against its tight local box, then its triangles. Returns
+    /// (t, triangle) when nearer than `best`.
     #[inline(always)]
     fn test_instance<const WORLD_BOX: bool>(
         &self,
@@ -1065,9 +1067,7 @@ impl Caster {
 
     /// [`Caster::cast_all`] on the calling thread only, with nothing known of `out`.
     pub fn cast_all_serial(&self, out: &mut [Option<Hit>]) {
-        let g = &self.grid;
-        let row_len = (g.width as usize) * (TILE as usize) * g.samples_per_pixel();
-        for (ty, chunk) in out.chunks_mut(row_len).enumerate() {
+        for (ty, chunk) in out.chunks_mut(self.tile_row_rays()).enumerate() {
             self.cast_tile_row(ty as u32, chunk, None);
         }
     }
