@@ -492,7 +492,74 @@ pub fn reference_config() -> SimConfig {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use crate::sensor::Radiometry;
     use proptest::prelude::*;
+
+    /// The fused path (each tile row cast, then measured and labelled) gives the bytes of
+    /// the plain one: the whole frame cast tile row by tile row on one thread with nothing
+    /// cached, then measured by each model's per-pixel definition, then labelled.
+    #[test]
+    fn fused_frames_equal_cast_then_per_pixel_measure() {
+        for (profile, sub, threads) in [
+            (SensorProfile::zcam(), 1, 1),
+            (SensorProfile::zcam(), 2, 2),
+            (SensorProfile::kinect_v2(), 1, 2),
+        ] {
+            let mut cfg = reference_config();
+            cfg.sensor = SensorModel::Physical(Radiometry::for_profile(&profile));
+            cfg.profile = profile;
+            cfg.rays_per_pixel_axis = sub;
+            cfg.threads = threads;
+            let mut sim = Simulator::new(cfg).expect("simulator");
+            let mut fused = sim.blank_frame().expect("frame");
+            let mut truth = Truth::default();
+            for i in [0, 17, 18, 31] {
+                sim.render_into(i, &mut fused, &mut truth).expect("render");
+                let mut hits = vec![None; sim.caster.grid().len()];
+                sim.caster.cast_all_serial(&mut hits);
+                let inputs = SensorInputs {
+                    profile: &sim.config.profile,
+                    grid: sim.caster.grid(),
+                    hits: &hits,
+                    albedo: &sim.albedo,
+                    seed: sim.config.seed,
+                    frame: i,
+                    phase_hits: None,
+                    multipath: None,
+                };
+                let (mut plain, mut out) =
+                    (sim.blank_frame().expect("frame"), SensorOutputs::default());
+                sim.config
+                    .sensor
+                    .measure_reference(&inputs, &mut plain, &mut out)
+                    .expect("measure");
+                plain.fill_amplitude(&out.amplitude).expect("amplitude");
+                assert_eq!(
+                    fused.samples(),
+                    plain.samples(),
+                    "frame {i}, {sub}x{sub} rays"
+                );
+                assert_eq!(fused.amplitude(), plain.amplitude(), "frame {i}");
+                assert_eq!(truth.flags, out.flags, "frame {i}");
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&truth.sigma_m), bits(&out.sigma_m), "frame {i}");
+                let spp = sim.caster.grid().samples_per_pixel();
+                let objects = sim.scene.objects();
+                let labels: Vec<u8> = hits
+                    .chunks_exact(spp)
+                    .map(|px| {
+                        px[spp / 2].map_or(Label::Background as u8, |h| {
+                            objects[h.object as usize].label as u8
+                        })
+                    })
+                    .collect();
+                assert_eq!(truth.labels, labels, "frame {i}");
+                // The comparison covers the person, not just the room.
+                assert!(truth.labels.contains(&(Label::Body as u8)));
+            }
+        }
+    }
 
     proptest! {
         /// The blocked, vectorised count equals a plain count, across block edges.

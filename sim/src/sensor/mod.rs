@@ -215,11 +215,34 @@ impl SensorModel {
             )));
         }
         let (ctx, bands) = self.bands(inputs, frame, out, path)?;
-        let band_rays = ctx.band_rays();
-        bands
-            .into_par_iter()
-            .zip(inputs.hits.par_chunks(band_rays))
-            .for_each(|(mut band, hits)| ctx.measure(&mut band, hits));
+        if path == Path::PerPixel {
+            // Row by row with no bands, so the fast path's band arithmetic has something
+            // to be checked against.
+            let (w, spp) = (g.width() as usize, g.samples_per_pixel());
+            let Bands {
+                raw,
+                amplitude,
+                sigma_m,
+                flags,
+                scratch,
+                scratch_len,
+                ..
+            } = bands;
+            let scratch = &mut scratch[..scratch_len];
+            let rows = raw.chunks_mut(w).zip(amplitude.chunks_mut(w));
+            let rows = rows.zip(sigma_m.chunks_mut(w)).zip(flags.chunks_mut(w));
+            for (y, ((((raw, amp), sigma), fl), hits)) in
+                rows.zip(inputs.hits.chunks(w * spp)).enumerate()
+            {
+                ctx.measure_row(y, hits, raw, amp, sigma, fl, scratch);
+            }
+        } else {
+            let band_rays = ctx.band_rays();
+            bands
+                .into_par_iter()
+                .zip(inputs.hits.par_chunks(band_rays))
+                .for_each(|(mut band, hits)| ctx.measure(&mut band, hits));
+        }
         out.write_samples(frame);
         Ok(())
     }
@@ -580,7 +603,8 @@ mod tests {
     use vts_camera::{DepthEncoding, DepthKind};
 
     const W: u32 = 21;
-    const H: u32 = 3;
+    /// More than one band of rows, the last one partial.
+    const H: u32 = 11;
 
     fn hit() -> impl Strategy<Value = Option<Hit>> {
         prop_oneof![
