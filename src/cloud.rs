@@ -53,8 +53,12 @@ pub fn write_cloud(
     hands: Option<TrackerConfig>,
     out: &Path,
     format: PlyFormat,
+    replace: vts_camera::output::Replace,
 ) -> Result<usize, HarnessError> {
+    vts_camera::output::check_file_target(out, replace, crate::output::is_vts_ply)?;
     let cloud = cloud_of_frame(dir, index, hands)?;
-    cloud.write_ply(out, format)?;
+    vts_camera::output::write_output_file(out, replace, crate::output::is_vts_ply, |tmp| {
+        cloud.write_ply(tmp, format)
+    })?;
     Ok(cloud.len())
 }

@@ -23,6 +23,7 @@ use vts_camera::recording::{frame_file_name, write_png_gray, RecordingMeta, Reco
 use vts_camera::DepthSamples;
 use vts_sim::Simulator;
 
+use crate::output::Writing;
 use crate::scenario::Scenario;
 use crate::HarnessError;
 
@@ -38,19 +39,22 @@ pub struct GenerateSummary {
 }
 
 /// Simulates `scenario` (its text `scenario_text` is stored alongside) into `out`, calling
-/// `progress(done, total)` after each frame.
+/// `progress(done, total)` after each frame; `writing` says what an existing `out` may be
+/// and stops the run (leaving nothing) when its flag is set.
 pub fn generate(
     scenario: &Scenario,
     scenario_text: &str,
     out: &Path,
     threads: usize,
+    writing: Writing,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<GenerateSummary, HarnessError> {
+    vts_camera::output::check_dir_target(out, writing.replace)?;
     let config = scenario.sim_config(threads)?;
     let p = config.profile.clone();
     let mut sim = Simulator::new(config)?;
     let meta = RecordingMeta::for_profile(&p);
-    let mut writer = RecordingWriter::create(out, meta)?;
+    let mut writer = RecordingWriter::create(out, meta, writing.replace)?;
     let staging = writer.staging_dir().to_path_buf();
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -81,6 +85,7 @@ pub fn generate(
     let mut bytes = DepthSamples::Codes8(Vec::new());
     let mut words = DepthSamples::Unit16(Vec::new());
     for i in 0..total {
+        writing.check_stop()?;
         sim.render_into(i, &mut frame, &mut truth)?;
         writer.write(&frame)?;
         let name = frame_file_name(frame.timestamp_s);

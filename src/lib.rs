@@ -14,6 +14,7 @@ pub mod evaluate;
 pub mod generate;
 pub mod interact;
 pub mod live;
+pub mod output;
 pub mod report;
 pub mod run;
 pub mod scenario;
@@ -67,6 +68,9 @@ pub enum HarnessError {
         /// What was expected.
         message: String,
     },
+    /// The command was stopped (Ctrl-C) before its output was whole; nothing was written.
+    #[error("interrupted: the output was abandoned and nothing was written")]
+    Interrupted,
     /// An output (TUIO socket, virtual pointer) could not be opened or written.
     #[error("{output}: {message}")]
     Output {

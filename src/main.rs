@@ -31,6 +31,9 @@ enum Command {
         /// Output folder (replaced only once the new one is complete).
         #[arg(long, default_value = "vts-run")]
         out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
         /// Tracker settings laid over the scenario's: `default`, `paper` or a TOML file.
         #[arg(long, default_value = "default")]
         config: String,
@@ -48,6 +51,9 @@ enum Command {
         /// Output folder (replaced only once the new one is complete).
         #[arg(long, default_value = "vts-out")]
         out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
         /// Worker threads for ray casting (0: all cores). Output is the same for any count.
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -62,6 +68,9 @@ enum Command {
         /// Output file (JSON Lines: hands and events per frame).
         #[arg(long, default_value = "tracks.jsonl")]
         out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
         /// Tracker settings (TOML, any subset of the keys), laid over the defaults and the
         /// recording's touch planes.
         #[arg(long)]
@@ -79,6 +88,9 @@ enum Command {
         /// The output folder.
         #[arg(long, default_value = "vts-interact")]
         out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
         /// Tracker settings laid under the scenario's: `default`, `paper` or a TOML file.
         #[arg(long, default_value = "default")]
         config: String,
@@ -96,6 +108,9 @@ enum Command {
         /// The PLY file to write.
         #[arg(long, default_value = "cloud.ply")]
         out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
         /// ASCII PLY instead of binary little-endian.
         #[arg(long)]
         ascii: bool,
@@ -119,6 +134,9 @@ enum Command {
         /// Where to write the metrics (JSON); printed only when omitted.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
     },
     /// Run the whole scenario library and fail when a scenario misses its `[expect]`.
     Regress {
@@ -166,6 +184,9 @@ enum Command {
         /// The recording folder (appears only once complete).
         #[arg(long, default_value = "vts-record")]
         out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
         /// Stop after this many frames (Ctrl-C stops too, keeping what was recorded).
         #[arg(long)]
         frames: Option<u64>,
@@ -340,8 +361,17 @@ fn live(
     Ok(())
 }
 
-fn record(source: &SourceArgs, out: &Path, frames: Option<u64>, quiet: bool) -> anyhow::Result<()> {
+fn record(
+    source: &SourceArgs,
+    out: &Path,
+    force: bool,
+    frames: Option<u64>,
+    quiet: bool,
+) -> anyhow::Result<()> {
     let (spec, options) = source.parse()?;
+    let replace = vts::output::Replace::forced(force);
+    // Before a camera is opened: a refused --out should not wait for one.
+    vts_camera::output::check_dir_target(out, replace)?;
     stop_on_ctrl_c()?;
     let opened = vts::live::source::open(&spec, &options, &TrackerConfig::default())
         .with_context(|| format!("opening --source {spec}"))?;
@@ -359,12 +389,20 @@ fn record(source: &SourceArgs, out: &Path, frames: Option<u64>, quiet: bool) -> 
     }
     let text = opened.scenario.as_ref().map(|(_, t)| t.as_str());
     let mut last = std::time::Instant::now();
-    let s = vts::live::record::record(src.as_mut(), out, text, &STOP, frames, &mut |n, dropped| {
-        if !quiet && last.elapsed().as_secs_f64() >= 1.0 {
-            last = std::time::Instant::now();
-            eprintln!("  {n} frames, {dropped} dropped");
-        }
-    })
+    let s = vts::live::record::record(
+        src.as_mut(),
+        out,
+        text,
+        &STOP,
+        replace,
+        frames,
+        &mut |n, dropped| {
+            if !quiet && last.elapsed().as_secs_f64() >= 1.0 {
+                last = std::time::Instant::now();
+                eprintln!("  {n} frames, {dropped} dropped");
+            }
+        },
+    )
     .with_context(|| format!("recording --source {spec} into {}", out.display()))?;
     let out = s.out.as_deref().unwrap_or(out);
     println!(
@@ -482,12 +520,25 @@ fn print_metrics(m: &vts::score::Metrics) {
     println!("| lag on fast motion, frames | {} |", fmt(m.lag_frames));
 }
 
-fn write_json_atomic(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
-    let tmp = path.with_extension("json.partial");
-    let text = serde_json::to_string_pretty(value)?;
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
+fn write_metrics(path: &Path, metrics: &vts::score::Metrics, force: bool) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(metrics)?;
+    let replace = vts::output::Replace::forced(force);
+    vts_camera::output::write_output_file(path, replace, vts::output::is_metrics, |tmp| {
+        std::fs::write(tmp, &text).map_err(|source| vts_camera::CameraError::Io {
+            path: tmp.to_path_buf(),
+            source,
+        })
+    })?;
     Ok(())
+}
+
+/// Ctrl-C sets [`STOP`]; the output is abandoned whole.
+fn writing(force: bool) -> anyhow::Result<vts::output::Writing<'static>> {
+    stop_on_ctrl_c()?;
+    Ok(vts::output::Writing {
+        replace: vts::output::Replace::forced(force),
+        stop: &STOP,
+    })
 }
 
 fn run(
@@ -495,16 +546,26 @@ fn run(
     out: &Path,
     config: &str,
     threads: usize,
+    force: bool,
     quiet: bool,
 ) -> anyhow::Result<()> {
     let base = named_config(config)?;
+    let writing = writing(force)?;
     let bar = progress_bar(quiet, &format!("running {}", sc.name))?;
     let started = std::time::Instant::now();
-    let r = vts::run::run(&sc, &text, out, &base, threads, &mut |stage, d, t| {
-        bar.set_message(format!("{stage} {}", sc.name));
-        bar.set_length(t);
-        bar.set_position(d);
-    })
+    let r = vts::run::run(
+        &sc,
+        &text,
+        out,
+        &base,
+        threads,
+        writing,
+        &mut |stage, d, t| {
+            bar.set_message(format!("{stage} {}", sc.name));
+            bar.set_length(t);
+            bar.set_position(d);
+        },
+    )
     .with_context(|| format!("running {origin} into {}", out.display()))?;
     bar.finish_and_clear();
     println!(
@@ -571,6 +632,15 @@ fn regress(dir: &Path, config: &str, only: Option<&str>) -> anyhow::Result<()> {
         .into_iter()
         .filter(|(_, s)| only.is_none_or(|o| s.name.contains(o)))
         .collect();
+    if lib.is_empty() {
+        anyhow::bail!(
+            "no scenario in {} {}; nothing was checked",
+            dir.display(),
+            only.map_or("at all".to_string(), |o| format!(
+                "has a name containing {o:?}"
+            ))
+        );
+    }
     let started = std::time::Instant::now();
     let results: Vec<anyhow::Result<ScenarioResult>> = lib
         .par_iter()
@@ -667,6 +737,7 @@ fn main() -> anyhow::Result<()> {
     let command = Cli::parse().command.unwrap_or(Command::Run {
         scenario: None,
         out: PathBuf::from("vts-run"),
+        force: false,
         config: "default".into(),
         threads: 0,
         quiet: false,
@@ -675,6 +746,7 @@ fn main() -> anyhow::Result<()> {
         Command::Run {
             scenario,
             out,
+            force,
             config,
             threads,
             quiet,
@@ -683,11 +755,13 @@ fn main() -> anyhow::Result<()> {
             &out,
             &config,
             threads,
+            force,
             quiet,
         )?,
         Command::Interact {
             scenario,
             out,
+            force,
             config,
             quiet,
         } => {
@@ -698,22 +772,25 @@ fn main() -> anyhow::Result<()> {
                     loaded.2
                 );
             }
-            run(loaded, &out, &config, 0, quiet)?
+            run(loaded, &out, &config, 0, force, quiet)?
         }
         Command::Generate {
             scenario,
             out,
+            force,
             threads,
             quiet,
         } => {
             let (sc, text, origin) = load_scenario(scenario.as_deref())?;
+            let writing = writing(force)?;
             let bar = progress_bar(quiet, &format!("generating {}", sc.name))?;
             let started = std::time::Instant::now();
-            let summary = vts::generate::generate(&sc, &text, &out, threads, &mut |done, total| {
-                bar.set_length(total);
-                bar.set_position(done);
-            })
-            .with_context(|| format!("generating {origin} into {}", out.display()))?;
+            let summary =
+                vts::generate::generate(&sc, &text, &out, threads, writing, &mut |done, total| {
+                    bar.set_length(total);
+                    bar.set_position(done);
+                })
+                .with_context(|| format!("generating {origin} into {}", out.display()))?;
             bar.finish_and_clear();
             println!(
                 "wrote {} frames of `{}` ({} triangles) to {} in {:.1} s",
@@ -727,16 +804,19 @@ fn main() -> anyhow::Result<()> {
         Command::Track {
             recording,
             out,
+            force,
             config,
             quiet,
         } => {
             let cfg = vts::track::config_for_recording(&recording, config.as_deref())?;
+            let writing = writing(force)?;
             let bar = progress_bar(quiet, &format!("tracking {}", recording.display()))?;
-            let s = vts::track::track_recording(&recording, cfg, &out, &mut |done, total| {
-                bar.set_length(total);
-                bar.set_position(done);
-            })
-            .with_context(|| format!("tracking {}", recording.display()))?;
+            let s =
+                vts::track::track_recording(&recording, cfg, &out, writing, &mut |done, total| {
+                    bar.set_length(total);
+                    bar.set_position(done);
+                })
+                .with_context(|| format!("tracking {}", recording.display()))?;
             bar.finish_and_clear();
             println!(
                 "tracked {} frames: {} events, {} touch downs; wrote {}",
@@ -750,6 +830,7 @@ fn main() -> anyhow::Result<()> {
             recording,
             frame,
             out,
+            force,
             ascii,
             hands,
             config,
@@ -766,9 +847,15 @@ fn main() -> anyhow::Result<()> {
             } else {
                 vts_camera::PlyFormat::BinaryLittleEndian
             };
-            let n = vts::cloud::write_cloud(&recording, frame, cfg, &out, format).with_context(
-                || format!("point cloud of frame {frame} of {}", recording.display()),
-            )?;
+            let n = vts::cloud::write_cloud(
+                &recording,
+                frame,
+                cfg,
+                &out,
+                format,
+                vts::output::Replace::forced(force),
+            )
+            .with_context(|| format!("point cloud of frame {frame} of {}", recording.display()))?;
             println!("wrote {n} points to {}", out.display());
         }
         Command::Score {
@@ -776,6 +863,7 @@ fn main() -> anyhow::Result<()> {
             tracks,
             config,
             out,
+            force,
         } => {
             let cfg = vts::track::config_for_recording(&recording, config.as_deref())?;
             let rec = vts_camera::recording::Recording::open(&recording)?;
@@ -787,7 +875,7 @@ fn main() -> anyhow::Result<()> {
                 vts::score::score(&truth, &outputs, &cfg, &screen, m.fps, &Default::default());
             print_metrics(&metrics);
             if let Some(out) = out {
-                write_json_atomic(&out, &metrics)?;
+                write_metrics(&out, &metrics, force)?;
                 println!("\nwrote {}", out.display());
             }
         }
@@ -813,9 +901,10 @@ fn main() -> anyhow::Result<()> {
         Command::Record {
             source,
             out,
+            force,
             frames,
             quiet,
-        } => record(&source, &out, frames, quiet)?,
+        } => record(&source, &out, force, frames, quiet)?,
     }
     Ok(())
 }

@@ -405,66 +405,64 @@ fn overlay(
     far: f32,
 ) -> Result<(), HarnessError> {
     let rec = Recording::open(recording)?;
-    let tmp = path.with_extension("gif.partial");
-    let file = std::fs::File::create(&tmp).map_err(|source| HarnessError::Io {
-        path: tmp.clone(),
-        source,
-    })?;
-    let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
-    let gif_err = |e: image::ImageError| HarnessError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e),
-    };
-    enc.set_repeat(Repeat::Infinite).map_err(gif_err)?;
-    let delay = Delay::from_numer_denom_ms(1000, rec.meta().fps.max(1.0).round() as u32);
-    for (i, o) in outputs.iter().enumerate().take(rec.len()) {
-        let f = rec.frame(i)?;
-        let (w, h) = (f.width(), f.height());
-        let mut img = RgbaImage::from_fn(w, h, |x, y| false_colour(f.metres(x, y), near, far));
-        for hand in &o.hands {
-            let ring = match hand.state {
-                TouchState::Away => Rgba([170, 170, 170, 255]),
-                TouchState::Hover => Rgba([255, 230, 0, 255]),
-                TouchState::Touch => Rgba([255, 0, 0, 255]),
-            };
-            let [px, py] = hand.filtered_px.map(|v| v.round() as i32);
-            for a in 0..48 {
-                let t = a as f32 / 48.0 * std::f32::consts::TAU;
-                for r in [6.0f32, 7.0] {
-                    put(
-                        &mut img,
-                        px + (r * t.cos()).round() as i32,
-                        py + (r * t.sin()).round() as i32,
-                        ring,
-                    );
+    vts_camera::output::write_whole(path, |tmp| {
+        let file = std::fs::File::create(tmp).map_err(|source| HarnessError::Io {
+            path: tmp.to_path_buf(),
+            source,
+        })?;
+        let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
+        let gif_err = |e: image::ImageError| HarnessError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e),
+        };
+        enc.set_repeat(Repeat::Infinite).map_err(gif_err)?;
+        let delay = Delay::from_numer_denom_ms(1000, rec.meta().fps.max(1.0).round() as u32);
+        for (i, o) in outputs.iter().enumerate().take(rec.len()) {
+            let f = rec.frame(i)?;
+            let (w, h) = (f.width(), f.height());
+            let mut img = RgbaImage::from_fn(w, h, |x, y| false_colour(f.metres(x, y), near, far));
+            for hand in &o.hands {
+                let ring = match hand.state {
+                    TouchState::Away => Rgba([170, 170, 170, 255]),
+                    TouchState::Hover => Rgba([255, 230, 0, 255]),
+                    TouchState::Touch => Rgba([255, 0, 0, 255]),
+                };
+                let [px, py] = hand.filtered_px.map(|v| v.round() as i32);
+                for a in 0..48 {
+                    let t = a as f32 / 48.0 * std::f32::consts::TAU;
+                    for r in [6.0f32, 7.0] {
+                        put(
+                            &mut img,
+                            px + (r * t.cos()).round() as i32,
+                            py + (r * t.sin()).round() as i32,
+                            ring,
+                        );
+                    }
+                }
+                let [qx, qy] = hand.predicted_px.map(|v| v.round() as i32);
+                for d in -2..=2 {
+                    for (x, y) in [
+                        (qx + d, qy - 2),
+                        (qx + d, qy + 2),
+                        (qx - 2, qy + d),
+                        (qx + 2, qy + d),
+                    ] {
+                        put(&mut img, x, y, Rgba([0, 120, 255, 255]));
+                    }
+                }
+                if let Some(m) = hand.measured {
+                    let [mx, my] = m.tip_px.map(|v| v.round() as i32);
+                    for d in -3..=3 {
+                        put(&mut img, mx + d, my, Rgba([255, 255, 255, 255]));
+                        put(&mut img, mx, my + d, Rgba([255, 255, 255, 255]));
+                    }
                 }
             }
-            let [qx, qy] = hand.predicted_px.map(|v| v.round() as i32);
-            for d in -2..=2 {
-                for (x, y) in [
-                    (qx + d, qy - 2),
-                    (qx + d, qy + 2),
-                    (qx - 2, qy + d),
-                    (qx + 2, qy + d),
-                ] {
-                    put(&mut img, x, y, Rgba([0, 120, 255, 255]));
-                }
-            }
-            if let Some(m) = hand.measured {
-                let [mx, my] = m.tip_px.map(|v| v.round() as i32);
-                for d in -3..=3 {
-                    put(&mut img, mx + d, my, Rgba([255, 255, 255, 255]));
-                    put(&mut img, mx, my + d, Rgba([255, 255, 255, 255]));
-                }
-            }
+            enc.encode_frame(Frame::from_parts(img, 0, 0, delay))
+                .map_err(gif_err)?;
         }
-        enc.encode_frame(Frame::from_parts(img, 0, 0, delay))
-            .map_err(gif_err)?;
-    }
-    drop(enc);
-    std::fs::rename(&tmp, path).map_err(|source| HarnessError::Io {
-        path: path.to_path_buf(),
-        source,
+        drop(enc);
+        Ok(())
     })
 }
 
@@ -520,9 +518,8 @@ pub fn interaction_plot(
         return Ok(false);
     };
     let e = plot_err(path);
-    let tmp = path.with_extension("png.partial.png");
-    {
-        let root = BitMapBackend::new(&tmp, (1000, 560)).into_drawing_area();
+    vts_camera::output::write_whole(path, |tmp| {
+        let root = BitMapBackend::new(tmp, (1000, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
         let (top, bottom) = root.split_vertically(300);
         let n = score.truth.states.len().min(score.tracked.states.len());
@@ -594,10 +591,7 @@ pub fn interaction_plot(
             ))
             .map_err(|x| e(x.to_string()))?;
         root.present().map_err(|x| e(x.to_string()))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|source| HarnessError::Io {
-        path: path.to_path_buf(),
-        source,
+        Ok::<(), HarnessError>(())
     })?;
     Ok(true)
 }

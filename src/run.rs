@@ -11,13 +11,17 @@
 //! ```
 //!
 //! The folder is built under a hidden name beside `OUT` and renamed into place when
-//! complete; an older `OUT` is replaced only then.
+//! complete; an older `OUT` is replaced only then, and only when vts wrote it (see
+//! `vts_camera::output`).
 
 use std::path::{Path, PathBuf};
 
 use vts_tracker::TrackerConfig;
 
+use vts_camera::output::StagedDir;
+
 use crate::evaluate::{self, Check};
+use crate::output::{Replace, Writing};
 use crate::scenario::Scenario;
 use crate::score::Metrics;
 use crate::HarnessError;
@@ -54,23 +58,25 @@ pub fn run(
     out: &Path,
     base: &TrackerConfig,
     threads: usize,
+    writing: Writing,
     progress: &mut dyn FnMut(&str, u64, u64),
 ) -> Result<RunSummary, HarnessError> {
     let cfg = sc.tracker_config(base)?;
-    let name = out
-        .file_name()
-        .map_or("vts-run".into(), |n| n.to_string_lossy().into_owned());
-    let staging = out.with_file_name(format!(".{name}.partial"));
-    if staging.exists() {
-        std::fs::remove_dir_all(&staging).map_err(io(&staging))?;
-    }
-    std::fs::create_dir_all(&staging).map_err(io(&staging))?;
+    let dir = StagedDir::create(out, writing.replace)?;
+    let staging = dir.path();
+    // Inside the staging folder nothing exists yet: only the stop flag carries over.
+    let inner = Writing {
+        replace: Replace::Ours,
+        ..writing
+    };
     let rec = staging.join("recording");
-    let summary = crate::generate::generate(sc, text, &rec, threads, &mut |d, t| {
+    let summary = crate::generate::generate(sc, text, &rec, threads, inner, &mut |d, t| {
         progress("simulating", d, t)
     })?;
     let tracks = staging.join("tracks.jsonl");
-    crate::track::track_recording(&rec, cfg, &tracks, &mut |d, t| progress("tracking", d, t))?;
+    crate::track::track_recording(&rec, cfg, &tracks, inner, &mut |d, t| {
+        progress("tracking", d, t)
+    })?;
     // Scored from the files, as a user's own pipeline would.
     let truth = evaluate::load_truth(&rec)?;
     let outputs = evaluate::load_tracks(&tracks)?;
@@ -108,7 +114,7 @@ pub fn run(
         (cfg.key_window_mm().1 / 1000.0).min(p.max_range_m),
     );
     let (mut files, note) =
-        crate::report::write_report(&staging, &rec, &truth, &outputs, p.fps, window)?;
+        crate::report::write_report(staging, &rec, &truth, &outputs, p.fps, window)?;
     if let (Some(spec), Some(score)) = (&sc.interaction, &interaction) {
         let states = staging.join("interaction.json");
         let json = serde_json::to_string(&serde_json::json!({
@@ -128,7 +134,8 @@ pub fn run(
             files.push(plot);
         }
     }
-    vts_camera::recording::replace_dir(&staging, out)?;
+    writing.check_stop()?;
+    dir.commit()?;
     let files = files
         .iter()
         .filter_map(|f| f.file_name().map(|n| out.join(n)))

@@ -3,7 +3,7 @@
 //! Settings come from, in increasing precedence: the tracker's defaults; the touch planes of
 //! the recording's `scenario.toml` (when `vts generate` made it); a settings file (TOML, any
 //! subset of [`TrackerConfig`]'s keys). Errors in the settings file name its line and
-//! column. The output file is written under a temporary name and renamed when complete.
+//! column. The output file is written whole or not at all (see `vts_camera::output`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 use vts_camera::recording::Recording;
 use vts_tracker::{Plane, Tracker, TrackerConfig};
 
+use vts_camera::output::write_output_file;
+
+use crate::output::{is_tracks, Writing};
 use crate::scenario::{line_col, toml_error, Scenario};
 use crate::HarnessError;
 
@@ -128,30 +131,29 @@ pub struct TrackSummary {
     pub touch_downs: usize,
 }
 
-/// Tracks every frame of the recording at `dir` with `cfg`, writing JSON lines to `out`.
+/// Tracks every frame of the recording at `dir` with `cfg`, writing JSON lines to `out`
+/// (whole or not at all; `writing` says what an existing `out` may be).
 pub fn track_recording(
     dir: &Path,
     cfg: TrackerConfig,
     out: &Path,
+    writing: Writing,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<TrackSummary, HarnessError> {
+    vts_camera::output::check_file_target(out, writing.replace, is_tracks)?;
     let rec = Recording::open(dir)?;
     let m = rec.meta().clone();
     let mut tracker = Tracker::new(cfg, m.intrinsics, m.width, m.height)?;
-    let tmp = out.with_file_name(format!(
-        ".{}.partial",
-        out.file_name()
-            .map_or("tracks".into(), |n| n.to_string_lossy())
-    ));
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| HarnessError::Io { path, source }
     };
-    let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-    let mut w = std::io::BufWriter::new(file);
     let (mut events, mut downs) = (0, 0);
-    let result = (|| {
+    write_output_file(out, writing.replace, is_tracks, |tmp| {
+        let file = std::fs::File::create(tmp).map_err(io(tmp))?;
+        let mut w = std::io::BufWriter::new(file);
         for i in 0..rec.len() {
+            writing.check_stop()?;
             let frame = rec.frame(i)?;
             let o = tracker.process(&frame)?;
             events += o.events.len();
@@ -161,20 +163,14 @@ pub fn track_recording(
                 .filter(|e| e.kind == vts_tracker::EventKind::TouchDown)
                 .count();
             serde_json::to_writer(&mut w, o).map_err(|e| HarnessError::Io {
-                path: tmp.clone(),
+                path: tmp.to_path_buf(),
                 source: std::io::Error::other(e),
             })?;
-            writeln!(w).map_err(io(&tmp))?;
+            writeln!(w).map_err(io(tmp))?;
             progress(i as u64 + 1, rec.len() as u64);
         }
-        w.flush().map_err(io(&tmp))
-    })();
-    drop(w);
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, out).map_err(io(out))?;
+        w.flush().map_err(io(tmp))
+    })?;
     Ok(TrackSummary {
         out: out.to_path_buf(),
         frames: rec.len(),

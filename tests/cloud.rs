@@ -15,7 +15,7 @@ fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() 
     let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.2");
     let sc = Scenario::parse(&text, "short").expect("scenario");
     let rec = tmp.path().join("rec");
-    generate(&sc, &text, &rec, 0, &mut |_, _| {}).expect("generate");
+    generate(&sc, &text, &rec, 0, Default::default(), &mut |_, _| {}).expect("generate");
     let truth = load_truth(&rec).expect("truth");
     let frame = Recording::open(&rec)
         .expect("open")
@@ -27,7 +27,15 @@ fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() 
 
     let cfg = config_for_recording(&rec, None).expect("config");
     let out = tmp.path().join("hand.ply");
-    let n = write_cloud(&rec, 30, Some(cfg), &out, PlyFormat::BinaryLittleEndian).expect("write");
+    let n = write_cloud(
+        &rec,
+        30,
+        Some(cfg),
+        &out,
+        PlyFormat::BinaryLittleEndian,
+        Default::default(),
+    )
+    .expect("write");
     let hand = PointCloud::read_ply(&out).expect("read");
     assert_eq!(hand.len(), n);
     assert!(n > 100, "{n} hand points");

@@ -37,8 +37,8 @@ fn generated_output_is_byte_identical_on_one_and_two_threads() {
     let (sc, text) = short_default();
     let a = tmp.path().join("one");
     let b = tmp.path().join("two");
-    generate(&sc, &text, &a, 1, &mut |_, _| {}).expect("1 thread");
-    generate(&sc, &text, &b, 2, &mut |_, _| {}).expect("2 threads");
+    generate(&sc, &text, &a, 1, Default::default(), &mut |_, _| {}).expect("1 thread");
+    generate(&sc, &text, &b, 2, Default::default(), &mut |_, _| {}).expect("2 threads");
     let (fa, fb) = (files(&a), files(&b));
     assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
     for (k, v) in &fa {
@@ -52,7 +52,8 @@ fn the_recording_reads_back_with_its_truth() {
     let tmp = tempfile::tempdir().expect("tmp");
     let (sc, text) = short_default();
     let out = tmp.path().join("rec");
-    let summary = generate(&sc, &text, &out, 0, &mut |_, _| {}).expect("generate");
+    let summary =
+        generate(&sc, &text, &out, 0, Default::default(), &mut |_, _| {}).expect("generate");
     assert_eq!(summary.frames, 36);
     let rec = Recording::open(&out).expect("open");
     assert_eq!(rec.len(), 36);
@@ -103,12 +104,13 @@ fn a_failed_generation_leaves_the_previous_output_untouched() {
     let tmp = tempfile::tempdir().expect("tmp");
     let (sc, text) = short_default();
     let out = tmp.path().join("rec");
-    generate(&sc, &text, &out, 1, &mut |_, _| {}).expect("generate");
+    generate(&sc, &text, &out, 1, Default::default(), &mut |_, _| {}).expect("generate");
     let before = files(&out);
     // A scenario the simulator rejects (a person behind the camera) fails before writing.
     let mut bad = sc.clone();
     bad.people[0].position_m = [0.0, -1.0];
-    let err = generate(&bad, &text, &out, 1, &mut |_, _| {}).expect_err("bad person");
+    let err =
+        generate(&bad, &text, &out, 1, Default::default(), &mut |_, _| {}).expect_err("bad person");
     assert!(err.to_string().contains("position_m"), "{err}");
     assert!(files(&out) == before, "the old recording changed");
     let names: Vec<_> = std::fs::read_dir(tmp.path())

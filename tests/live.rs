@@ -196,6 +196,7 @@ fn a_recording_of_the_simulator_replays_its_exact_frames_and_touches() {
         &rec_dir,
         text.as_deref(),
         &AtomicBool::new(false),
+        Default::default(),
         None,
         &mut |_, _| {},
     )

@@ -11,22 +11,38 @@ fn the_main_job_writes_the_recording_tracks_metrics_plots_and_gif() {
     let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.5");
     let sc = Scenario::parse(&text, "short default").expect("scenario");
     let out = tmp.path().join("run");
-    std::fs::create_dir_all(&out).expect("old folder");
-    std::fs::write(out.join("stale.txt"), "old").expect("old file");
-    let r = vts::run::run(
-        &sc,
-        &text,
-        &out,
-        &TrackerConfig::default(),
-        0,
-        &mut |_, _, _| {},
-    )
-    .expect("run");
-    assert_eq!(r.frames, 45);
+    std::fs::create_dir_all(&out).expect("user's folder");
+    std::fs::write(out.join("thesis.txt"), "mine").expect("user's file");
+    let run = |replace| {
+        let writing = vts::output::Writing {
+            replace,
+            ..Default::default()
+        };
+        vts::run::run(
+            &sc,
+            &text,
+            &out,
+            &TrackerConfig::default(),
+            0,
+            writing,
+            &mut |_, _, _| {},
+        )
+    };
+    // A folder vts did not write is refused before any work, and kept.
+    let err = run(vts::output::Replace::Ours).expect_err("not ours");
+    assert!(err.to_string().contains("--force"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("thesis.txt")).expect("kept"),
+        "mine"
+    );
+    // --force replaces it whole; a later run replaces vts's own output without --force.
+    run(vts::output::Replace::Any).expect("forced run");
     assert!(
-        !out.join("stale.txt").exists(),
+        !out.join("thesis.txt").exists(),
         "the old folder is replaced whole"
     );
+    let r = run(vts::output::Replace::Ours).expect("run over its own output");
+    assert_eq!(r.frames, 45);
     for f in [
         "recording/vts-recording.json",
         "recording/truth.jsonl",

@@ -14,13 +14,13 @@ fn a_recording_is_tracked_into_one_json_line_per_frame() {
     let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.2");
     let sc = Scenario::parse(&text, "short").expect("scenario");
     let rec = tmp.path().join("rec");
-    generate(&sc, &text, &rec, 0, &mut |_, _| {}).expect("generate");
+    generate(&sc, &text, &rec, 0, Default::default(), &mut |_, _| {}).expect("generate");
     // The recording's own scenario gives the planes.
     let cfg = config_for_recording(&rec, None).expect("config");
     assert_eq!(cfg.touch.hover.offset_mm, 1050.0);
     assert_eq!(cfg.touch.touch.offset_mm, 950.0);
     let out = tmp.path().join("tracks.jsonl");
-    let s = track_recording(&rec, cfg, &out, &mut |_, _| {}).expect("track");
+    let s = track_recording(&rec, cfg, &out, Default::default(), &mut |_, _| {}).expect("track");
     assert_eq!(s.frames, 36);
     let lines: Vec<serde_json::Value> = std::fs::read_to_string(&out)
         .expect("read")
@@ -46,6 +46,7 @@ fn a_recording_is_tracked_into_one_json_line_per_frame() {
         &missing,
         TrackerConfig::default(),
         &tmp.path().join("x.jsonl"),
+        Default::default(),
         &mut |_, _| {},
     )
     .expect_err("missing");

@@ -17,7 +17,7 @@
 
 use std::fs;
 use std::io::{BufRead, BufReader, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::{CameraError, DepthFrame, Intrinsics};
 
@@ -122,19 +122,7 @@ impl PointCloud {
                 ),
             });
         }
-        let io = |e| CameraError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        };
-        let tmp = tmp_path(path);
-        let mut out = std::io::BufWriter::new(fs::File::create(&tmp).map_err(io)?);
-        let result = self.write_to(&mut out, format).and_then(|()| out.flush());
-        drop(out);
-        if let Err(e) = result {
-            let _ = fs::remove_file(&tmp);
-            return Err(io(e));
-        }
-        fs::rename(&tmp, path).map_err(io)
+        crate::output::write_whole_with(path, |out| self.write_to(out, format))
     }
 
     fn write_to(&self, out: &mut impl Write, format: PlyFormat) -> std::io::Result<()> {
@@ -188,12 +176,6 @@ impl PointCloud {
         })?;
         read_ply_from(BufReader::new(file), path)
     }
-}
-
-fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".tmp");
-    path.with_file_name(name)
 }
 
 /// A PLY scalar type.
@@ -451,7 +433,7 @@ mod tests {
     use crate::{DepthEncoding, DepthKind, DepthSamples};
     use proptest::prelude::*;
 
-    fn temp(name: &str) -> PathBuf {
+    fn temp(name: &str) -> std::path::PathBuf {
         let dir = std::env::temp_dir().join(format!("vts-cloud-{}-{name}", std::process::id()));
         let _ = fs::create_dir_all(&dir);
         dir.join("cloud.ply")

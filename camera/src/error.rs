@@ -13,6 +13,22 @@ pub enum CameraError {
         /// The operating system's error.
         source: std::io::Error,
     },
+    /// An output target holds something this command may not replace.
+    #[error("{path}: {reason}")]
+    OutputExists {
+        /// The output path given.
+        path: PathBuf,
+        /// What is there and what would be allowed.
+        reason: String,
+    },
+    /// Another process is writing the same output right now.
+    #[error("{path}: another vts process is writing this output now (it holds {lock}); wait for it to finish or choose another path")]
+    Busy {
+        /// The output path given.
+        path: PathBuf,
+        /// The lock file held by the other process.
+        lock: PathBuf,
+    },
     /// A PNG could not be decoded (corrupt, truncated, not a PNG) or encoded.
     #[error("{path}: not a readable PNG: {message}")]
     Png {

@@ -21,6 +21,7 @@ pub mod cloud;
 mod error;
 mod frame;
 mod intrinsics;
+pub mod output;
 mod profile;
 pub mod recording;
 mod source;

@@ -10,16 +10,18 @@
 //! Timestamps are seconds from the start of the stream, written with 6 decimals. The
 //! [`RecordingWriter`] writes into a hidden staging folder beside `DIR` and renames it to
 //! `DIR` only in [`RecordingWriter::finish`], so a crash never leaves a folder that looks
-//! complete; an existing `DIR` is replaced only then. Other writers (ground truth, say) may
+//! complete; an existing `DIR` is replaced only then, and only when vts wrote it (see
+//! [`crate::output`]). Other writers (ground truth, say) may
 //! add their own files to [`RecordingWriter::staging_dir`] before it is finished.
 
 use std::fs;
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 use image::ImageEncoder;
 use serde::{Deserialize, Serialize};
 
+use crate::output::{Replace, StagedDir};
 use crate::{
     CameraError, DepthEncoding, DepthFrame, DepthKind, DepthSamples, DepthSource, Intrinsics,
     SourceError, StreamInfo,
@@ -135,33 +137,30 @@ pub fn frame_file_name(timestamp_s: f64) -> String {
     format!("{timestamp_s:.6}.png")
 }
 
-/// Writes an 8-bit or 16-bit grey PNG whole: to `path` + `.tmp`, then renamed.
+/// Writes an 8-bit or 16-bit grey PNG whole (see [`crate::output::write_whole`]).
 pub fn write_png_gray(
     path: &Path,
     width: u32,
     height: u32,
     samples: &DepthSamples,
 ) -> Result<(), CameraError> {
-    let tmp = path.with_extension("png.tmp");
-    let file = fs::File::create(&tmp).map_err(io_err(&tmp))?;
-    let mut w = BufWriter::new(file);
-    let encoder = image::codecs::png::PngEncoder::new(&mut w);
-    let result = match samples {
-        DepthSamples::Codes8(v) => {
-            encoder.write_image(v, width, height, image::ExtendedColorType::L8)
-        }
-        DepthSamples::Unit16(v) => {
-            let bytes: Vec<u8> = v.iter().flat_map(|s| s.to_ne_bytes()).collect();
-            encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16)
-        }
-    };
-    result.map_err(|e| CameraError::Png {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    w.flush().map_err(io_err(&tmp))?;
-    drop(w);
-    fs::rename(&tmp, path).map_err(io_err(path))
+    crate::output::write_whole_with(path, |w| {
+        let encoder = image::codecs::png::PngEncoder::new(&mut *w);
+        let result = match samples {
+            DepthSamples::Codes8(v) => {
+                encoder.write_image(v, width, height, image::ExtendedColorType::L8)
+            }
+            DepthSamples::Unit16(v) => {
+                let bytes: Vec<u8> = v.iter().flat_map(|s| s.to_ne_bytes()).collect();
+                encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16)
+            }
+        };
+        // A full disk is an I/O error, not a PNG problem.
+        result.map_err(|e| match e {
+            image::ImageError::IoError(e) => e,
+            other => std::io::Error::other(format!("encoding PNG: {other}")),
+        })
+    })
 }
 
 /// Reads a grey PNG (8-bit or 16-bit) and checks its size against `expected` when given.
@@ -205,51 +204,29 @@ pub fn read_png_gray(
 /// Writes a recording atomically (see the module docs).
 #[derive(Debug)]
 pub struct RecordingWriter {
-    final_dir: PathBuf,
-    staging: PathBuf,
+    out: StagedDir,
     meta: RecordingMeta,
     index: Vec<(f64, String)>,
-    finished: bool,
 }
 
 impl RecordingWriter {
-    /// Starts a recording that will appear at `dir` when finished.
-    pub fn create(dir: &Path, meta: RecordingMeta) -> Result<Self, CameraError> {
+    /// Starts a recording that will appear at `dir` when finished; `replace` says what an
+    /// existing `dir` may be (see [`crate::output`]).
+    pub fn create(dir: &Path, meta: RecordingMeta, replace: Replace) -> Result<Self, CameraError> {
         meta.encoding.validate()?;
-        let name = dir
-            .file_name()
-            .ok_or_else(|| CameraError::Invalid {
-                what: "recording folder",
-                message: format!(
-                    "{}: expected a folder path with a final name",
-                    dir.display()
-                ),
-            })?
-            .to_string_lossy()
-            .into_owned();
-        let parent = match dir.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        fs::create_dir_all(&parent).map_err(io_err(&parent))?;
-        let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        if staging.exists() {
-            fs::remove_dir_all(&staging).map_err(io_err(&staging))?;
-        }
-        let depth = staging.join("depth");
+        let out = StagedDir::create(dir, replace)?;
+        let depth = out.path().join("depth");
         fs::create_dir_all(&depth).map_err(io_err(&depth))?;
         Ok(Self {
-            final_dir: dir.to_path_buf(),
-            staging,
+            out,
             meta,
             index: Vec::new(),
-            finished: false,
         })
     }
 
     /// The folder being written; extra files put here land with the recording.
     pub fn staging_dir(&self) -> &Path {
-        &self.staging
+        self.out.path()
     }
 
     /// Appends a frame; it must match the sidecar's size and encoding.
@@ -259,7 +236,7 @@ impl RecordingWriter {
             return Err(CameraError::FrameSize {
                 context: format!(
                     "RecordingWriter {} frame {}",
-                    self.final_dir.display(),
+                    self.out.target().display(),
                     frame.sequence
                 ),
                 found_width: frame.width(),
@@ -272,7 +249,7 @@ impl RecordingWriter {
             return Err(CameraError::Samples {
                 context: format!(
                     "RecordingWriter {} frame {}",
-                    self.final_dir.display(),
+                    self.out.target().display(),
                     frame.sequence
                 ),
                 message: format!(
@@ -285,7 +262,12 @@ impl RecordingWriter {
             });
         }
         let rel = format!("depth/{}", frame_file_name(frame.timestamp_s));
-        write_png_gray(&self.staging.join(&rel), m.width, m.height, frame.samples())?;
+        write_png_gray(
+            &self.out.path().join(&rel),
+            m.width,
+            m.height,
+            frame.samples(),
+        )?;
         self.index.push((frame.timestamp_s, rel));
         Ok(())
     }
@@ -293,53 +275,23 @@ impl RecordingWriter {
     /// Writes the index and the sidecar, then moves the folder into place (replacing an
     /// existing recording at that path). Returns the final path.
     pub fn finish(mut self) -> Result<PathBuf, CameraError> {
-        let index_path = self.staging.join(INDEX);
+        let staging = self.out.path();
+        let index_path = staging.join(INDEX);
         let mut text = String::from("# depth maps\n# written by vts\n# timestamp filename\n");
         for (t, rel) in &self.index {
             text.push_str(&format!("{t:.6} {rel}\n"));
         }
         fs::write(&index_path, text).map_err(io_err(&index_path))?;
         self.meta.frame_count = self.index.len();
-        let sidecar = self.staging.join(SIDECAR);
+        let sidecar = staging.join(SIDECAR);
         let json = serde_json::to_string_pretty(&self.meta).map_err(|e| CameraError::Parse {
             path: sidecar.clone(),
             line: 0,
             message: e.to_string(),
         })?;
         fs::write(&sidecar, json).map_err(io_err(&sidecar))?;
-        replace_dir(&self.staging, &self.final_dir)?;
-        self.finished = true;
-        Ok(self.final_dir.clone())
+        self.out.commit()
     }
-}
-
-impl Drop for RecordingWriter {
-    fn drop(&mut self) {
-        if !self.finished {
-            // An abandoned recording leaves nothing behind.
-            let _ = fs::remove_dir_all(&self.staging);
-        }
-    }
-}
-
-/// Moves `staging` to `target`, replacing a previous `target` only once the new one is whole.
-pub fn replace_dir(staging: &Path, target: &Path) -> Result<(), CameraError> {
-    if target.exists() {
-        let old = target.with_file_name(format!(
-            ".{}.old-{}",
-            target
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            std::process::id()
-        ));
-        fs::rename(target, &old).map_err(io_err(target))?;
-        fs::rename(staging, target).map_err(io_err(target))?;
-        fs::remove_dir_all(&old).map_err(io_err(&old))?;
-    } else {
-        fs::rename(staging, target).map_err(io_err(target))?;
-    }
-    Ok(())
 }
 
 /// A recording opened for reading.
@@ -529,7 +481,7 @@ mod tests {
         let tmp = tempfile::tempdir().expect("tmp");
         for p in [SensorProfile::zcam(), SensorProfile::kinect_v2()] {
             let dir = tmp.path().join(&p.name);
-            let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+            let mut w = RecordingWriter::create(&dir, meta_for(&p), Replace::Ours).expect("create");
             let frames: Vec<_> = (0..3).map(|s| frame_for(&p, s)).collect();
             for f in &frames {
                 w.write(f).expect("write");
@@ -557,7 +509,7 @@ mod tests {
         let p = SensorProfile::zcam();
         let dir = tmp.path().join("rec");
         {
-            let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+            let mut w = RecordingWriter::create(&dir, meta_for(&p), Replace::Ours).expect("create");
             w.write(&frame_for(&p, 0)).expect("write");
         }
         assert_eq!(fs::read_dir(tmp.path()).expect("ls").count(), 0);
@@ -569,7 +521,7 @@ mod tests {
         let p = SensorProfile::zcam();
         let dir = tmp.path().join("rec");
         for n in [3u64, 1] {
-            let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+            let mut w = RecordingWriter::create(&dir, meta_for(&p), Replace::Ours).expect("create");
             for s in 0..n {
                 w.write(&frame_for(&p, s)).expect("write");
             }
@@ -582,7 +534,7 @@ mod tests {
     fn one_frame_recording(tmp: &Path) -> (PathBuf, PathBuf) {
         let p = SensorProfile::zcam();
         let dir = tmp.join("rec");
-        let mut w = RecordingWriter::create(&dir, meta_for(&p)).expect("create");
+        let mut w = RecordingWriter::create(&dir, meta_for(&p), Replace::Ours).expect("create");
         w.write(&frame_for(&p, 0)).expect("write");
         w.finish().expect("finish");
         let png = dir.join("depth").join(frame_file_name(0.0));

@@ -89,17 +89,15 @@ pub fn write_gif(
 ) -> Result<(), HarnessError> {
     let rec = Recording::open(recording)?;
     let (w, h) = (rec.meta().width, rec.meta().height);
-    let tmp = path.with_extension("gif.partial");
-    let io = |source| HarnessError::Io {
-        path: tmp.clone(),
-        source,
-    };
-    let file = std::fs::File::create(&tmp).map_err(io)?;
     let gif_err = |e: image::ImageError| HarnessError::Io {
         path: path.to_path_buf(),
         source: std::io::Error::other(e),
     };
-    let result = (|| {
+    vts_camera::output::write_whole(path, |tmp| {
+        let file = std::fs::File::create(tmp).map_err(|source| HarnessError::Io {
+            path: tmp.to_path_buf(),
+            source,
+        })?;
         let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
         enc.set_repeat(Repeat::Infinite).map_err(gif_err)?;
         let delay = Delay::from_numer_denom_ms(1000, rec.meta().fps.max(1.0).round() as u32);
@@ -132,13 +130,5 @@ pub fn write_gif(
                 .map_err(gif_err)?;
         }
         Ok(())
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, path).map_err(|source| HarnessError::Io {
-        path: path.to_path_buf(),
-        source,
     })
 }

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, TrySendError};
 
+use vts_camera::output::Replace;
 use vts_camera::recording::{RecordingMeta, RecordingWriter};
 use vts_camera::{CameraError, DepthFrame, DepthSource, SourceError};
 
@@ -149,9 +150,11 @@ pub fn record(
     out: &Path,
     scenario_text: Option<&str>,
     stop: &AtomicBool,
+    replace: Replace,
     max_frames: Option<u64>,
     on_frame: &mut dyn FnMut(u64, u64),
 ) -> Result<RecordSummary, HarnessError> {
+    vts_camera::output::check_dir_target(out, replace)?;
     // The first frame fixes the encoding (a camera's depth scale arrives with its frames).
     let first = match source.next_frame() {
         Ok(Some(f)) => f,
@@ -169,7 +172,7 @@ pub fn record(
     let mut meta = RecordingMeta::for_stream(source.info());
     meta.encoding = first.encoding();
     meta.kind = first.kind();
-    let writer = RecordingWriter::create(out, meta)?;
+    let writer = RecordingWriter::create(out, meta, replace)?;
     if let Some(text) = scenario_text {
         let path = writer.staging_dir().join("scenario.toml");
         std::fs::write(&path, text).map_err(|source| HarnessError::Io { path, source })?;
@@ -310,7 +313,16 @@ mod tests {
         let dir = tempfile::tempdir().expect("tmp");
         let out = dir.path().join("rec");
         let stop = AtomicBool::new(false);
-        let s = record(&mut src, &out, None, &stop, None, &mut |_, _| {}).expect("record");
+        let s = record(
+            &mut src,
+            &out,
+            None,
+            &stop,
+            Replace::Ours,
+            None,
+            &mut |_, _| {},
+        )
+        .expect("record");
         assert_eq!((s.frames_read, s.frames_written), (6, 6));
         assert!(matches!(s.error, Some(SourceError::Disconnected { .. })));
         let rec = vts_camera::recording::Recording::open(&out).expect("recording");
@@ -327,6 +339,7 @@ mod tests {
             &out,
             Some("name = \"x\"\n"),
             &AtomicBool::new(false),
+            Replace::Ours,
             Some(8),
             &mut |_, _| {},
         )
@@ -339,6 +352,7 @@ mod tests {
             &out,
             None,
             &stopped,
+            Replace::Ours,
             None,
             &mut |_, _| {},
         )
@@ -349,6 +363,7 @@ mod tests {
             &out,
             None,
             &stopped,
+            Replace::Ours,
             None,
             &mut |_, _| {},
         )
