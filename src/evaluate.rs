@@ -258,3 +258,45 @@ pub fn load_truth(recording: &Path) -> Result<Vec<Truth>, HarnessError> {
 pub fn load_tracks(path: &Path) -> Result<Vec<Output>, HarnessError> {
     lines_of(path)
 }
+
+/// The truth of `recording` and the tracks at `tracks`, checked to pair frame by frame:
+/// as many tracks as truth frames, line `i` of each for the same frame number. Tracks of
+/// another recording, cut short, too long or reordered are refused (scoring them would
+/// report on frames that were never tracked).
+pub fn load_paired(
+    recording: &Path,
+    tracks: &Path,
+) -> Result<(Vec<Truth>, Vec<Output>), HarnessError> {
+    let truth = load_truth(recording)?;
+    let outputs = load_tracks(tracks)?;
+    let bad = |message: String| {
+        Err(HarnessError::Pairing {
+            tracks: tracks.to_path_buf(),
+            truth: recording.join("truth.jsonl"),
+            message,
+        })
+    };
+    if outputs.len() != truth.len() {
+        return bad(format!(
+            "{} frames of tracks for {} frames of truth; expected one line per frame",
+            outputs.len(),
+            truth.len()
+        ));
+    }
+    if let Some((i, (t, o))) = truth
+        .iter()
+        .zip(&outputs)
+        .enumerate()
+        .find(|(_, (t, o))| t.frame != o.frame)
+    {
+        return bad(format!(
+            "line {} is frame {}, the truth's line {} frame {}; expected the same frames in \
+             the same order",
+            i + 1,
+            o.frame,
+            i + 1,
+            t.frame
+        ));
+    }
+    Ok((truth, outputs))
+}

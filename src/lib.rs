@@ -68,6 +68,16 @@ pub enum HarnessError {
         /// What was expected.
         message: String,
     },
+    /// Tracks and truth do not describe the same frames.
+    #[error("{tracks} against {truth}: {message}")]
+    Pairing {
+        /// The tracks file.
+        tracks: PathBuf,
+        /// The truth file.
+        truth: PathBuf,
+        /// What does not pair.
+        message: String,
+    },
     /// The command was stopped (Ctrl-C) before its output was whole; nothing was written.
     #[error("interrupted: the output was abandoned and nothing was written")]
     Interrupted,

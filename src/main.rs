@@ -249,6 +249,21 @@ impl SourceArgs {
         vts::live::source::SourceOptions,
     )> {
         let spec = self.source.parse()?;
+        for (flag, v, hi) in [
+            ("--width", self.width, 16384),
+            ("--height", self.height, 16384),
+            ("--fps", self.fps, 1000),
+        ] {
+            if let Some(v) = v.filter(|v| !(1..=hi).contains(v)) {
+                anyhow::bail!("{flag} {v}: expected 1 to {hi}");
+            }
+        }
+        if !(self.unit_mm.is_finite() && self.unit_mm > 0.0) {
+            anyhow::bail!("--unit-mm {}: expected a positive number of mm per count", self.unit_mm);
+        }
+        if !(self.hfov_deg.is_finite() && self.hfov_deg > 1.0 && self.hfov_deg < 179.0) {
+            anyhow::bail!("--hfov-deg {}: expected 1 to 179 degrees", self.hfov_deg);
+        }
         let options = vts::live::source::SourceOptions {
             timing: self.timing.parse()?,
             mode: vts_driver::ModeRequest {
@@ -818,6 +833,9 @@ fn main() -> anyhow::Result<()> {
                 })
                 .with_context(|| format!("tracking {}", recording.display()))?;
             bar.finish_and_clear();
+            if let Some(w) = &s.warning {
+                eprintln!("warning: {}: {w}", recording.display());
+            }
             println!(
                 "tracked {} frames: {} events, {} touch downs; wrote {}",
                 s.frames,
@@ -868,8 +886,7 @@ fn main() -> anyhow::Result<()> {
             let cfg = vts::track::config_for_recording(&recording, config.as_deref())?;
             let rec = vts_camera::recording::Recording::open(&recording)?;
             let m = rec.meta();
-            let truth = evaluate::load_truth(&recording)?;
-            let outputs = evaluate::load_tracks(&tracks)?;
+            let (truth, outputs) = evaluate::load_paired(&recording, &tracks)?;
             let screen = evaluate::screen_for(&cfg, m.width, m.height, &m.intrinsics);
             let metrics =
                 vts::score::score(&truth, &outputs, &cfg, &screen, m.fps, &Default::default());

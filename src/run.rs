@@ -78,8 +78,7 @@ pub fn run(
         progress("tracking", d, t)
     })?;
     // Scored from the files, as a user's own pipeline would.
-    let truth = evaluate::load_truth(&rec)?;
-    let outputs = evaluate::load_tracks(&tracks)?;
+    let (truth, outputs) = evaluate::load_paired(&rec, &tracks)?;
     let p = sc.profile()?;
     let evaluate::ScenarioResult {
         metrics,

@@ -270,6 +270,79 @@ fn find_key(text: &str, key: &str) -> (usize, usize) {
     (1, 1)
 }
 
+/// Refuses any float in the TOML `text` that is NaN or infinite (`nan`, `inf`, `1e999`):
+/// no value of a scenario or of tracker settings may be one, and a NaN angle or position
+/// would otherwise reach the simulator. The error names the key path and the value.
+pub(crate) fn check_finite(text: &str, origin: &str) -> Result<(), HarnessError> {
+    let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, origin, "", &e))?;
+    let mut bad = None;
+    walk_floats(&toml::Value::Table(table), &mut String::new(), &mut bad);
+    let Some((path, value)) = bad else {
+        return Ok(());
+    };
+    let key = path
+        .rsplit('.')
+        .next()
+        .unwrap_or(&path)
+        .split('[')
+        .next()
+        .unwrap_or("");
+    // The line that sets this key to a non-finite value, else the key's first line.
+    let non_finite = |l: &str| {
+        let l = l.to_ascii_lowercase();
+        l.contains("nan") || l.contains("inf") || l.contains('e')
+    };
+    let mut offset = 0;
+    let mut at = None;
+    for line in text.split_inclusive('\n') {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with(key)
+            && trimmed[key.len()..].trim_start().starts_with('=')
+            && non_finite(&trimmed[key.len()..])
+        {
+            at = Some(line_col(text, offset + (line.len() - trimmed.len())));
+            break;
+        }
+        offset += line.len();
+    }
+    let (line, column) = at.unwrap_or_else(|| find_key(text, key));
+    Err(HarnessError::Scenario {
+        path: origin.into(),
+        line,
+        column,
+        message: format!("{path} = {value}; expected a finite number"),
+    })
+}
+
+fn walk_floats(v: &toml::Value, path: &mut String, bad: &mut Option<(String, f64)>) {
+    if bad.is_some() {
+        return;
+    }
+    match v {
+        toml::Value::Float(f) if !f.is_finite() => *bad = Some((path.clone(), *f)),
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let len = path.len();
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+                walk_floats(v, path, bad);
+                path.truncate(len);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                let len = path.len();
+                path.push_str(&format!("[{i}]"));
+                walk_floats(v, path, bad);
+                path.truncate(len);
+            }
+        }
+        _ => {}
+    }
+}
+
 /// An error at the `n`-th (0-based) line that starts with `header` (a table array entry).
 fn nth_err<T>(
     text: &str,
@@ -303,28 +376,31 @@ fn nth_err<T>(
     })
 }
 
-/// Why a gesture's fingertip target lies beyond the arm's reach, for a person facing the
-/// camera: the shoulder at 0.818 H above the floor and half the shoulder width aside, the
-/// reach (upper arm, forearm and hand) 0.44 H, with 5 % to spare.
+/// Why a gesture's fingertip target lies beyond the arm's reach: the shoulder at 0.818 H
+/// above the floor and half the shoulder width aside (turned with the person's yaw), the
+/// reach (upper arm, forearm and hand) 0.44 H, with 5 % to spare. A walking person's
+/// shoulder moves, so their gestures are not checked here.
 fn out_of_reach(
     person: &ActorSpec,
     g: &vts_sim::script::Gesture,
     camera_height_m: f32,
 ) -> Option<String> {
     use vts_sim::script::Gesture as G;
-    if person.yaw_deg.abs() > 1.0 || person.walk.is_some() {
+    if person.walk.is_some() {
         return None;
     }
     let h = person.body.height_m;
     let side = g.hand();
-    let sx = person.position_m[0] + side.sign() * person.body.shoulder_width_m / 2.0;
-    let shoulder = [sx, camera_height_m - 0.818 * h, person.position_m[1]];
+    // Body x turns to (cos yaw, 0, sin yaw) in the camera frame (see `vts_sim::actor`).
+    let (sin, cos) = person.yaw_deg.to_radians().sin_cos();
+    let half = side.sign() * person.body.shoulder_width_m / 2.0;
+    let shoulder = [
+        person.position_m[0] + half * cos,
+        camera_height_m - 0.818 * h,
+        person.position_m[1] + half * sin,
+    ];
     let reach = 0.44 * h * 1.05;
     let targets: Vec<[f32; 3]> = match g {
-        G::Tap { at, .. } | G::Hold { at, .. } | G::Hover { at, .. } | G::Push { at, .. } => {
-            vec![*at]
-        }
-        G::Swipe { from, to, .. } | G::Flick { from, to, .. } => vec![*from, *to],
         G::Circle {
             center, radius_m, ..
         } => vec![
@@ -333,7 +409,7 @@ fn out_of_reach(
             [center[0], center[1] - radius_m, center[2]],
             [center[0], center[1] + radius_m, center[2]],
         ],
-        _ => vec![],
+        _ => g.points(),
     };
     targets.into_iter().find_map(|t| {
         let d = ((t[0] - shoulder[0]).powi(2) + (t[1] - shoulder[1]).powi(2) + (t[2] - shoulder[2]).powi(2)).sqrt();
@@ -347,9 +423,28 @@ fn out_of_reach(
     })
 }
 
+/// Why a person's floor position (or walk's end) is not inside the room: between the side
+/// walls and in front of the back wall (the camera stands at the room's front).
+fn outside_room(person: &ActorSpec, room: &RoomSpec) -> Option<String> {
+    let half = room.width_m / 2.0;
+    let inside = |[x, z]: [f32; 2]| x.abs() < half && z < room.wall_distance_m;
+    let at = |p: [f32; 2], what: &str| {
+        (!inside(p)).then(|| {
+            format!(
+                "{what} {p:?} is outside the room; expected |x| < {half} m (half the room's \
+                 width_m) and z < {} m (its wall_distance_m)",
+                room.wall_distance_m
+            )
+        })
+    };
+    at(person.position_m, "position_m")
+        .or_else(|| person.walk.as_ref().and_then(|w| at(w.to_m, "walk to_m")))
+}
+
 impl Scenario {
     /// Parses scenario text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self, HarnessError> {
+        check_finite(text, origin)?;
         let scenario: Scenario =
             toml::from_str(text).map_err(|e| toml_error(text, origin, "", &e))?;
         scenario.validate(text, origin)?;
@@ -492,7 +587,24 @@ impl Scenario {
         let mut gesture_index = 0;
         for (i, person) in self.people.iter().enumerate() {
             let who = format!("person {}", i + 1);
+            if let Some(msg) = outside_room(person, &self.room) {
+                return nth_err(text, origin, "[[people]]", i, format!("{who}: {msg}"));
+            }
             for g in &person.gestures {
+                if g.start_s() >= self.duration_s {
+                    return nth_err(
+                        text,
+                        origin,
+                        "[[people.gestures]]",
+                        gesture_index,
+                        format!(
+                            "{who}: a gesture starts at {} s, at or after the scenario's end \
+                             (duration_s = {}); expected start_s < duration_s",
+                            g.start_s(),
+                            self.duration_s
+                        ),
+                    );
+                }
                 if let Err(e) = g.validate() {
                     return nth_err(
                         text,

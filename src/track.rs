@@ -14,7 +14,7 @@ use vts_tracker::{Plane, Tracker, TrackerConfig};
 use vts_camera::output::write_output_file;
 
 use crate::output::{is_tracks, Writing};
-use crate::scenario::{line_col, toml_error, Scenario};
+use crate::scenario::{check_finite, line_col, toml_error, Scenario};
 use crate::HarnessError;
 
 /// Merges `over` into `base`, table by table (`over`'s values win).
@@ -42,6 +42,7 @@ pub fn apply_settings(
     origin: &str,
 ) -> Result<TrackerConfig, HarnessError> {
     let located = |e: toml::de::Error| toml_error(text, origin, "", &e);
+    check_finite(text, origin)?;
     // Alone first: unknown keys and wrong types are reported where they stand.
     let _: TrackerConfig = toml::from_str(text).map_err(located)?;
     let over: toml::Value = toml::from_str(text).map_err(located)?;
@@ -129,6 +130,44 @@ pub struct TrackSummary {
     pub events: usize,
     /// Touch downs.
     pub touch_downs: usize,
+    /// Valid samples in all frames, and how many of them lie in the tracker's depth window.
+    pub valid_in_window: (u64, u64),
+    /// Why the tracker could see nothing (no sample in its window: a wrong unit, planes
+    /// far from the scene), when that is so.
+    pub warning: Option<String>,
+}
+
+/// The tally of valid samples and those in the key's window, for [`window_warning`].
+pub fn count_in_window(frame: &vts_camera::DepthFrame, window_m: (f32, f32)) -> (u64, u64) {
+    let enc = frame.encoding();
+    let (mut valid, mut within) = (0u64, 0u64);
+    let mut tally = |raw: u16| {
+        if let Some(m) = enc.decode(raw) {
+            valid += 1;
+            within += (m >= window_m.0 && m <= window_m.1) as u64;
+        }
+    };
+    match frame.samples() {
+        vts_camera::DepthSamples::Codes8(v) => v.iter().for_each(|&c| tally(c as u16)),
+        vts_camera::DepthSamples::Unit16(v) => v.iter().for_each(|&c| tally(c)),
+    }
+    (valid, within)
+}
+
+/// A warning when no valid sample of a recording reaches the tracker's window.
+pub fn window_warning((valid, within): (u64, u64), window_m: (f32, f32)) -> Option<String> {
+    let (near, far) = window_m;
+    if valid == 0 {
+        Some("no frame holds a single valid depth sample; check the recording".into())
+    } else if within == 0 {
+        Some(format!(
+            "0 of {valid} valid pixels fall within {near:.2}–{far:.2} m, the tracker's depth \
+             window: it can find no hand; check the depth unit (encoding.unit_m) and the \
+             touch planes"
+        ))
+    } else {
+        None
+    }
 }
 
 /// Tracks every frame of the recording at `dir` with `cfg`, writing JSON lines to `out`
@@ -149,12 +188,17 @@ pub fn track_recording(
         move |source| HarnessError::Io { path, source }
     };
     let (mut events, mut downs) = (0, 0);
+    let (near_mm, far_mm) = cfg.key_window_mm();
+    let window_m = (near_mm / 1000.0, far_mm / 1000.0);
+    let mut tally = (0u64, 0u64);
     write_output_file(out, writing.replace, is_tracks, |tmp| {
         let file = std::fs::File::create(tmp).map_err(io(tmp))?;
         let mut w = std::io::BufWriter::new(file);
         for i in 0..rec.len() {
             writing.check_stop()?;
             let frame = rec.frame(i)?;
+            let (valid, within) = count_in_window(&frame, window_m);
+            tally = (tally.0 + valid, tally.1 + within);
             let o = tracker.process(&frame)?;
             events += o.events.len();
             downs += o
@@ -176,5 +220,7 @@ pub fn track_recording(
         frames: rec.len(),
         events,
         touch_downs: downs,
+        valid_in_window: tally,
+        warning: window_warning(tally, window_m),
     })
 }

@@ -29,6 +29,18 @@ pub enum CameraError {
         /// The lock file held by the other process.
         lock: PathBuf,
     },
+    /// A value read from a file is out of its range.
+    #[error("{path}: {key} = {value}; expected {expected}")]
+    Field {
+        /// The file.
+        path: PathBuf,
+        /// The key (or index line) holding the value.
+        key: String,
+        /// The value found.
+        value: String,
+        /// What is allowed.
+        expected: String,
+    },
     /// A PNG could not be decoded (corrupt, truncated, not a PNG) or encoded.
     #[error("{path}: not a readable PNG: {message}")]
     Png {

@@ -125,6 +125,69 @@ impl RecordingMeta {
     }
 }
 
+/// Largest frame side a recording may declare, pixels (real depth cameras are at most about
+/// 1 k; this leaves room and keeps a frame's buffer under 128 MiB).
+pub const MAX_SIDE: u32 = 8192;
+/// Largest frame rate a recording may declare, frames per second.
+pub const MAX_FPS: f32 = 1000.0;
+
+impl RecordingMeta {
+    /// Checks every value of the sidecar at `path` (which names it in errors): a size of
+    /// 1 to [`MAX_SIDE`] pixels a side, a rate above 0 and at most [`MAX_FPS`], positive
+    /// focal lengths, a principal point within half an image of the image, finite
+    /// distortion, a valid encoding.
+    pub fn validate(&self, path: &Path) -> Result<(), CameraError> {
+        let field = |key: &str, value: String, expected: String| CameraError::Field {
+            path: path.to_path_buf(),
+            key: key.into(),
+            value,
+            expected,
+        };
+        for (key, v) in [("width", self.width), ("height", self.height)] {
+            if !(1..=MAX_SIDE).contains(&v) {
+                return Err(field(key, v.to_string(), format!("1 to {MAX_SIDE} pixels")));
+            }
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= MAX_FPS) {
+            return Err(field(
+                "fps",
+                self.fps.to_string(),
+                format!("more than 0 and at most {MAX_FPS}"),
+            ));
+        }
+        let i = &self.intrinsics;
+        for (key, v) in [("intrinsics.fx", i.fx), ("intrinsics.fy", i.fy)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(field(key, v.to_string(), "a focal length > 0 pixels".into()));
+            }
+        }
+        for (key, v, side) in [
+            ("intrinsics.cx", i.cx, self.width),
+            ("intrinsics.cy", i.cy, self.height),
+        ] {
+            let (lo, hi) = (-0.5 * side as f32, 1.5 * side as f32);
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                return Err(field(
+                    key,
+                    v.to_string(),
+                    format!("a principal point in or near the image ({lo} to {hi} pixels)"),
+                ));
+            }
+        }
+        let d = &i.distortion;
+        if ![d.k1, d.k2, d.p1, d.p2, d.k3].iter().all(|c| c.is_finite()) {
+            return Err(field(
+                "intrinsics.distortion",
+                format!("{d:?}"),
+                "finite coefficients".into(),
+            ));
+        }
+        self.encoding.validate().map_err(|e| {
+            field("encoding", format!("{:?}", self.encoding), e.to_string())
+        })
+    }
+}
+
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> CameraError + '_ {
     move |source| CameraError::Io {
         path: path.to_path_buf(),
@@ -294,6 +357,53 @@ impl RecordingWriter {
     }
 }
 
+/// Reads a TUM index: `timestamp filename` lines, timestamps finite and increasing, file
+/// names relative paths inside `dir`.
+fn read_index(dir: &Path, index_path: &Path) -> Result<Vec<(f64, PathBuf)>, CameraError> {
+    let file = fs::File::open(index_path).map_err(io_err(index_path))?;
+    let mut index: Vec<(f64, PathBuf)> = Vec::new();
+    for (n, line) in BufReader::new(file).lines().enumerate() {
+        let line = line.map_err(io_err(index_path))?;
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let parse_err = |message: String| CameraError::Parse {
+            path: index_path.to_path_buf(),
+            line: n + 1,
+            message,
+        };
+        let mut parts = line.split_whitespace();
+        let (Some(t), Some(rel), None) = (parts.next(), parts.next(), parts.next()) else {
+            return Err(parse_err(format!("`{line}`; expected `timestamp filename`")));
+        };
+        let t: f64 = t
+            .parse()
+            .ok()
+            .filter(|t: &f64| t.is_finite())
+            .ok_or_else(|| parse_err(format!("timestamp `{t}`; expected seconds as a finite number")))?;
+        if let Some(&(prev, _)) = index.last() {
+            if t <= prev {
+                return Err(parse_err(format!(
+                    "timestamp {t} after {prev}; expected timestamps that increase"
+                )));
+            }
+        }
+        let rel_path = Path::new(rel);
+        let inside = rel_path
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !inside {
+            return Err(parse_err(format!(
+                "file `{rel}`; expected a relative path inside the recording folder (no `..`, \
+                 no leading `/`)"
+            )));
+        }
+        index.push((t, dir.join(rel_path)));
+    }
+    Ok(index)
+}
+
 /// A recording opened for reading.
 #[derive(Debug, Clone)]
 pub struct Recording {
@@ -325,31 +435,16 @@ impl Recording {
                 ),
             });
         }
-        meta.encoding.validate()?;
+        meta.validate(&sidecar)?;
         let index_path = dir.join(INDEX);
-        let file = fs::File::open(&index_path).map_err(io_err(&index_path))?;
-        let mut index = Vec::new();
-        for (n, line) in BufReader::new(file).lines().enumerate() {
-            let line = line.map_err(io_err(&index_path))?;
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let parse_err = |message: String| CameraError::Parse {
-                path: index_path.clone(),
-                line: n + 1,
-                message,
-            };
-            let mut parts = line.split_whitespace();
-            let (Some(t), Some(rel), None) = (parts.next(), parts.next(), parts.next()) else {
-                return Err(parse_err(format!(
-                    "`{line}`; expected `timestamp filename`"
-                )));
-            };
-            let t: f64 = t
-                .parse()
-                .map_err(|_| parse_err(format!("timestamp `{t}`; expected seconds as a number")))?;
-            index.push((t, dir.join(rel)));
+        let index = read_index(dir, &index_path)?;
+        if index.len() != meta.frame_count {
+            return Err(CameraError::Field {
+                path: sidecar,
+                key: "frame_count".into(),
+                value: meta.frame_count.to_string(),
+                expected: format!("the number of frames in {INDEX} ({})", index.len()),
+            });
         }
         Ok(Self {
             dir: dir.to_path_buf(),

@@ -78,6 +78,9 @@ pub struct Paced<S> {
     origin: Option<(Instant, f64)>,
 }
 
+/// The longest [`Paced`] waits for one frame: gaps in the timestamps beyond it are cut.
+pub const MAX_PACED_WAIT: Duration = Duration::from_secs(2);
+
 impl<S: DepthSource> Paced<S> {
     /// Paces `inner` at its frames' timestamps.
     pub fn new(inner: S) -> Self {
@@ -95,12 +98,20 @@ impl<S: DepthSource> Paced<S> {
         self.inner
     }
 
-    /// How long to wait before releasing a frame stamped `timestamp_s`, seen at `now`.
+    /// How long to wait before releasing a frame stamped `timestamp_s`, seen at `now`: never
+    /// more than [`MAX_PACED_WAIT`]. A longer gap (a paused recording, a clock that jumped)
+    /// is cut to that, and time is kept from this frame on.
     fn wait_for(&mut self, timestamp_s: f64, now: Instant) -> Duration {
         let (start, t0) = *self.origin.get_or_insert((now, timestamp_s));
-        let offset = (timestamp_s - t0).max(0.0);
-        let due = start + Duration::from_secs_f64(offset);
-        due.saturating_duration_since(now)
+        let due_in = (timestamp_s - t0) - now.saturating_duration_since(start).as_secs_f64();
+        if due_in.is_nan() || due_in <= 0.0 {
+            return Duration::ZERO;
+        }
+        if due_in > MAX_PACED_WAIT.as_secs_f64() {
+            self.origin = Some((now + MAX_PACED_WAIT, timestamp_s));
+            return MAX_PACED_WAIT;
+        }
+        Duration::from_secs_f64(due_in)
     }
 }
 
@@ -194,6 +205,21 @@ mod tests {
             p.wait_for(9.0, t + Duration::from_millis(1)),
             Duration::ZERO
         );
+    }
+
+    #[test]
+    fn a_jump_in_the_timestamps_waits_at_most_the_cap_then_keeps_time_from_there() {
+        let mut p = Paced::new(Frames::new(3, 0.05));
+        let t = Instant::now();
+        assert_eq!(p.wait_for(10.0, t), Duration::ZERO);
+        // A frame stamped 1e5 s later would hang a replay for a day.
+        assert_eq!(p.wait_for(1e5, t), MAX_PACED_WAIT);
+        // The next frame, 50 ms after the jump, is due 50 ms after the capped wait.
+        let w = p.wait_for(1e5 + 0.05, t + MAX_PACED_WAIT);
+        assert!((w.as_secs_f64() - 0.05).abs() < 1e-6, "{w:?}");
+        // Non-finite stamps never wait (nor panic in Duration).
+        assert_eq!(p.wait_for(f64::NAN, t), Duration::ZERO);
+        assert_eq!(p.wait_for(f64::INFINITY, t + MAX_PACED_WAIT * 3), MAX_PACED_WAIT);
     }
 
     #[test]

@@ -92,6 +92,12 @@ impl Actor {
                 spec.position_m
             )));
         }
+        if !(spec.yaw_deg.is_finite() && spec.yaw_deg.abs() <= 360.0) {
+            return Err(SimError::Invalid(format!(
+                "person yaw_deg {}; expected -360 to 360 degrees",
+                spec.yaw_deg
+            )));
+        }
         if spec.skin_albedo.is_some_and(|a| !(0.0..=1.0).contains(&a)) {
             return Err(SimError::Invalid(format!(
                 "person skin_albedo {:?}; expected 0 to 1",
@@ -111,7 +117,11 @@ impl Actor {
                     w.speed_mps
                 )));
             }
-            if w.to_m[1] <= 0.2 || w.start_s.is_nan() || w.start_s < 0.0 {
+            if !w.to_m.iter().all(|c| c.is_finite())
+                || w.to_m[1] <= 0.2
+                || !w.start_s.is_finite()
+                || w.start_s < 0.0
+            {
                 return Err(SimError::Invalid(format!(
                     "walk to_m {:?} start_s {}; expected z > 0.2, start >= 0",
                     w.to_m, w.start_s

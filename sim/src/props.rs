@@ -33,12 +33,12 @@ pub enum PropShape {
     },
 }
 
-/// A moving prop.
+/// A moving prop. In a scenario its shape's keys sit beside the others
+/// (`shape = "ball"`, `radius_m = 0.1`, `position_m = …`); unknown keys are errors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "PropFile", into = "PropFile")]
 pub struct PropSpec {
     /// Its shape.
-    #[serde(flatten)]
     pub shape: PropShape,
     /// Where it appears (camera frame, m).
     pub position_m: [f32; 3],
@@ -58,6 +58,80 @@ pub struct PropSpec {
 
 fn restitution() -> f32 {
     0.6
+}
+
+/// A prop as written in a scenario: one flat table (serde's `flatten` cannot be combined
+/// with `deny_unknown_fields`, so the shape's keys are read here and checked in `try_from`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PropFile {
+    shape: ShapeName,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    radius_m: Option<f32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    half_extents_m: Option<[f32; 3]>,
+    position_m: [f32; 3],
+    #[serde(default)]
+    velocity_mps: [f32; 3],
+    #[serde(default)]
+    spin_radps: [f32; 3],
+    #[serde(default)]
+    start_s: f32,
+    #[serde(default = "restitution")]
+    restitution: f32,
+}
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ShapeName {
+    Ball,
+    Box,
+}
+
+impl TryFrom<PropFile> for PropSpec {
+    type Error = String;
+
+    fn try_from(f: PropFile) -> Result<Self, String> {
+        let shape = match (f.shape, f.radius_m, f.half_extents_m) {
+            (ShapeName::Ball, Some(radius_m), None) => PropShape::Ball { radius_m },
+            (ShapeName::Box, None, Some(half_extents_m)) => PropShape::Box { half_extents_m },
+            (ShapeName::Ball, _, _) => {
+                return Err("shape = \"ball\" takes `radius_m` (and no `half_extents_m`)".into())
+            }
+            (ShapeName::Box, _, _) => {
+                return Err(
+                    "shape = \"box\" takes `half_extents_m = [x, y, z]` (and no `radius_m`)".into(),
+                )
+            }
+        };
+        Ok(PropSpec {
+            shape,
+            position_m: f.position_m,
+            velocity_mps: f.velocity_mps,
+            spin_radps: f.spin_radps,
+            start_s: f.start_s,
+            restitution: f.restitution,
+        })
+    }
+}
+
+impl From<PropSpec> for PropFile {
+    fn from(p: PropSpec) -> Self {
+        let (shape, radius_m, half_extents_m) = match p.shape {
+            PropShape::Ball { radius_m } => (ShapeName::Ball, Some(radius_m), None),
+            PropShape::Box { half_extents_m } => (ShapeName::Box, None, Some(half_extents_m)),
+        };
+        PropFile {
+            shape,
+            radius_m,
+            half_extents_m,
+            position_m: p.position_m,
+            velocity_mps: p.velocity_mps,
+            spin_radps: p.spin_radps,
+            start_s: p.start_s,
+            restitution: p.restitution,
+        }
+    }
 }
 
 impl PropSpec {

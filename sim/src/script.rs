@@ -336,7 +336,20 @@ impl Gesture {
         }
     }
 
-    /// Checks durations, distances and speeds.
+    /// The points the gesture names (targets, ends, centre), camera frame, m.
+    pub fn points(&self) -> Vec<[f32; 3]> {
+        match self {
+            Gesture::Tap { at, .. }
+            | Gesture::Hold { at, .. }
+            | Gesture::Hover { at, .. }
+            | Gesture::Push { at, .. } => vec![*at],
+            Gesture::Swipe { from, to, .. } | Gesture::Flick { from, to, .. } => vec![*from, *to],
+            Gesture::Circle { center, .. } => vec![*center],
+            Gesture::Shape { .. } | Gesture::Rest { .. } => vec![],
+        }
+    }
+
+    /// Checks times, points, durations, distances and speeds.
     pub fn validate(&self) -> Result<(), SimError> {
         let bad = |m: String| Err(SimError::Invalid(m));
         let pos = |name: &str, v: f32| -> Result<(), SimError> {
@@ -350,6 +363,11 @@ impl Gesture {
         };
         if !(self.start_s().is_finite() && self.start_s() >= 0.0) {
             return bad(format!("gesture start_s {}; expected >= 0", self.start_s()));
+        }
+        if let Some(p) = self.points().iter().find(|p| !p.iter().all(|c| c.is_finite())) {
+            return bad(format!(
+                "gesture point {p:?}; expected three finite coordinates (m)"
+            ));
         }
         match self {
             Gesture::Tap {

@@ -16,6 +16,10 @@ use crate::sensor::{MeasureBand, SensorInputs, SensorModel, SensorOutputs, BAND_
 use crate::truth::{HandTruth, TouchPlane, Truth};
 use crate::{Side, SimError};
 
+/// Most worker threads a simulator takes: beyond this a pool only costs memory (a machine
+/// with more cores runs its frames in parallel instead).
+pub const MAX_THREADS: usize = 256;
+
 /// Everything the simulator needs.
 #[derive(Debug, Clone)]
 pub struct SimConfig {
@@ -91,6 +95,12 @@ impl Simulator {
         let grid = RayGrid::new(&p.intrinsics, p.width, p.height, config.rays_per_pixel_axis);
         let hits = vec![None; grid.len()];
         let mut caster = Caster::new(meshes, grid);
+        if config.threads > MAX_THREADS {
+            return Err(SimError::Invalid(format!(
+                "threads = {}; expected 0 (all cores) to {MAX_THREADS}",
+                config.threads
+            )));
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(config.threads)
             .build()

@@ -257,6 +257,19 @@ pub struct TuioSender {
     encoder: TuioEncoder,
 }
 
+/// Where a sender to `target` binds: the loopback address when it sends to loopback (then
+/// no other host can reach the socket), any address of the family otherwise.
+pub fn bind_address(target: &SocketAddr) -> SocketAddr {
+    use std::net::{IpAddr, Ipv4Addr, Ipv6Addr};
+    let ip = match (target.ip().is_loopback(), target.is_ipv4()) {
+        (true, true) => IpAddr::V4(Ipv4Addr::LOCALHOST),
+        (true, false) => IpAddr::V6(Ipv6Addr::LOCALHOST),
+        (false, true) => IpAddr::V4(Ipv4Addr::UNSPECIFIED),
+        (false, false) => IpAddr::V6(Ipv6Addr::UNSPECIFIED),
+    };
+    SocketAddr::new(ip, 0)
+}
+
 impl TuioSender {
     /// A sender to `addr` (`HOST:PORT`).
     pub fn new(addr: &str, hover: HoverMode, plane_gap_mm: f32) -> Result<Self, HarnessError> {
@@ -270,12 +283,7 @@ impl TuioSender {
             .map_err(|e| bad(format!("{e}; expected HOST:PORT, e.g. {DEFAULT_ADDR}")))?
             .next()
             .ok_or_else(|| bad("resolves to no address".into()))?;
-        let bind = if target.is_ipv4() {
-            "0.0.0.0:0"
-        } else {
-            "[::]:0"
-        };
-        let socket = UdpSocket::bind(bind).map_err(|e| HarnessError::Output {
+        let socket = UdpSocket::bind(bind_address(&target)).map_err(|e| HarnessError::Output {
             output: format!("tuio {addr}"),
             message: format!("cannot open a UDP socket: {e}"),
         })?;
@@ -443,6 +451,8 @@ mod tests {
             .expect("timeout");
         let addr = rx.local_addr().expect("addr").to_string();
         let mut tx = TuioSender::new(&addr, HoverMode::Off, 100.0).expect("sender");
+        // Sending to loopback, the socket is reachable from this host only.
+        assert!(tx.socket.local_addr().expect("local").ip().is_loopback());
         let f = frame(0, vec![hand(4, TouchState::Touch, [0.25, 0.75])], vec![]);
         tx.send(&f).expect("send");
         let mut buf = [0u8; 1536];
@@ -450,5 +460,9 @@ mod tests {
         let msgs = decode(&buf[..n]);
         assert_eq!(msgs[1].1, [OscType::from("alive"), OscType::Int(1)]);
         assert!(TuioSender::new("no-port", HoverMode::Off, 100.0).is_err());
+        let remote: SocketAddr = "192.0.2.7:3333".parse().expect("addr");
+        assert!(bind_address(&remote).ip().is_unspecified());
+        let v6: SocketAddr = "[::1]:3333".parse().expect("addr");
+        assert!(bind_address(&v6).ip().is_loopback());
     }
 }

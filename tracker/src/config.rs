@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::filter::{FilterConfig, KalmanConfig};
+use crate::filter::{FilterConfig, KalmanConfig, ProcessNoise};
 use crate::keying::Roi;
 use crate::median::MedianSize;
 use crate::segment::{DepthStepConfig, SegmentMethod, XDepthConfig};
@@ -150,13 +150,29 @@ impl TrackerConfig {
                 expected: "1 to 8",
             });
         }
+        // The planes first: the key's default far limit is derived from the hover plane.
+        self.touch.hover.validate("touch.hover")?;
+        self.touch.touch.validate("touch.touch")?;
         let (near, far) = self.key_window_mm();
         if !(near.is_finite() && far.is_finite() && near >= 0.0 && near < far && far <= 32_767.0) {
             return Err(TrackerError::Config {
-                key: "key.far_mm",
+                key: if self.key.far_mm.is_some() {
+                    "key.far_mm"
+                } else {
+                    "key.near_mm"
+                },
                 value: format!("near {near} mm, far {far} mm"),
                 expected: "0 <= near_mm < far_mm <= 32767",
             });
+        }
+        if let Some(r) = self.key.roi {
+            if r.width == 0 || r.height == 0 {
+                return Err(TrackerError::Config {
+                    key: "key.roi",
+                    value: format!("{}x{} at ({}, {})", r.width, r.height, r.x, r.y),
+                    expected: "a region at least 1 pixel wide and high",
+                });
+            }
         }
         positive("x_depth.hand_margin_mm", self.x_depth.hand_margin_mm)?;
         let d = &self.depth_step;
@@ -179,8 +195,6 @@ impl TrackerConfig {
         positive("tip_band_mm", self.tip_band_mm)?;
         positive("association.gate_mm", self.association.gate_mm)?;
         let t = &self.touch;
-        t.hover.validate("touch.hover")?;
-        t.touch.validate("touch.touch")?;
         let axis_hover = t.hover.offset_mm / t.hover.normal[2];
         let axis_touch = t.touch.offset_mm / t.touch.normal[2];
         if axis_touch >= axis_hover {
@@ -215,8 +229,26 @@ impl TrackerConfig {
                 positive(key, v)?;
             }
         }
+        if !t.screen.centre_mm.iter().all(|c| c.is_finite()) {
+            return Err(TrackerError::Config {
+                key: "touch.screen.centre_mm",
+                value: format!("{:?}", t.screen.centre_mm),
+                expected: "two finite numbers (mm)",
+            });
+        }
         match self.filter {
-            FilterConfig::Kalman(k) => positive("filter.measurement_var", k.measurement_var)?,
+            FilterConfig::Kalman(k) => {
+                positive("filter.measurement_var", k.measurement_var)?;
+                match k.process {
+                    ProcessNoise::Diagonal { q_pos, q_vel } => {
+                        positive("filter.process.q_pos", q_pos)?;
+                        positive("filter.process.q_vel", q_vel)?;
+                    }
+                    ProcessNoise::WhiteAcceleration { sigma } => {
+                        positive("filter.process.sigma", sigma)?
+                    }
+                }
+            }
             FilterConfig::OneEuro(o) => {
                 positive("filter.min_cutoff_hz", o.min_cutoff_hz)?;
                 positive("filter.d_cutoff_hz", o.d_cutoff_hz)?;

@@ -169,6 +169,15 @@ impl Tracker {
                 expected: "both dimensions > 0",
             });
         }
+        if let Some(r) = cfg.key.roi {
+            if r.x.saturating_add(r.width) > width || r.y.saturating_add(r.height) > height {
+                return Err(TrackerError::Config {
+                    key: "key.roi",
+                    value: format!("{}x{} at ({}, {})", r.width, r.height, r.x, r.y),
+                    expected: "a region inside the frame",
+                });
+            }
+        }
         let mut rays = PixelRays::default();
         rays.prepare(&intrinsics, width as usize, height as usize);
         let (near, far) = cfg.key_window_mm();
