@@ -259,7 +259,10 @@ impl SourceArgs {
             }
         }
         if !(self.unit_mm.is_finite() && self.unit_mm > 0.0) {
-            anyhow::bail!("--unit-mm {}: expected a positive number of mm per count", self.unit_mm);
+            anyhow::bail!(
+                "--unit-mm {}: expected a positive number of mm per count",
+                self.unit_mm
+            );
         }
         if !(self.hfov_deg.is_finite() && self.hfov_deg > 1.0 && self.hfov_deg < 179.0) {
             anyhow::bail!("--hfov-deg {}: expected 1 to 179 degrees", self.hfov_deg);

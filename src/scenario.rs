@@ -423,6 +423,42 @@ fn out_of_reach(
     })
 }
 
+/// The scenario `text` cut to its first `seconds`: `duration_s` set, and the gestures, walks
+/// and props that would start at or after the new end dropped (a gesture after the end is
+/// an error in a scenario). Comments are not kept.
+pub fn cut_to(text: &str, seconds: f32, origin: &str) -> Result<String, HarnessError> {
+    let mut table: toml::Table =
+        toml::from_str(text).map_err(|e| toml_error(text, origin, "", &e))?;
+    let starts_before = |v: &toml::Value, key: &str| {
+        v.get(key)
+            .and_then(|t| t.as_float().or_else(|| t.as_integer().map(|i| i as f64)))
+            .is_none_or(|t| t < seconds as f64)
+    };
+    table.insert("duration_s".into(), toml::Value::Float(seconds as f64));
+    if let Some(toml::Value::Array(people)) = table.get_mut("people") {
+        for person in people.iter_mut().filter_map(toml::Value::as_table_mut) {
+            if let Some(toml::Value::Array(g)) = person.get_mut("gestures") {
+                g.retain(|g| starts_before(g, "start_s"));
+            }
+            if person
+                .get("walk")
+                .is_some_and(|w| !starts_before(w, "start_s"))
+            {
+                person.remove("walk");
+            }
+        }
+    }
+    if let Some(toml::Value::Array(props)) = table.get_mut("props") {
+        props.retain(|p| starts_before(p, "start_s"));
+    }
+    toml::to_string(&table).map_err(|e| HarnessError::Scenario {
+        path: origin.into(),
+        line: 1,
+        column: 1,
+        message: format!("the cut scenario does not serialise: {e}"),
+    })
+}
+
 /// Why a person's floor position (or walk's end) is not inside the room: between the side
 /// walls and in front of the back wall (the camera stands at the room's front).
 fn outside_room(person: &ActorSpec, room: &RoomSpec) -> Option<String> {

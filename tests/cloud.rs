@@ -12,7 +12,7 @@ use vts_camera::{PlyFormat, PointCloud};
 #[test]
 fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.2");
+    let text = vts::scenario::cut_to(DEFAULT_SCENARIO, 1.2, "default").expect("cut");
     let sc = Scenario::parse(&text, "short").expect("scenario");
     let rec = tmp.path().join("rec");
     generate(&sc, &text, &rec, 0, Default::default(), &mut |_, _| {}).expect("generate");

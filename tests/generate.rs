@@ -10,7 +10,7 @@ use vts_camera::recording::Recording;
 use vts_camera::DepthSource;
 
 fn short_default() -> (Scenario, String) {
-    let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.2");
+    let text = vts::scenario::cut_to(DEFAULT_SCENARIO, 1.2, "default").expect("cut");
     (Scenario::parse(&text, "short").expect("scenario"), text)
 }
 

@@ -8,7 +8,7 @@ use vts_tracker::TrackerConfig;
 #[test]
 fn the_main_job_writes_the_recording_tracks_metrics_plots_and_gif() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.5");
+    let text = vts::scenario::cut_to(DEFAULT_SCENARIO, 1.5, "default").expect("cut");
     let sc = Scenario::parse(&text, "short default").expect("scenario");
     let out = tmp.path().join("run");
     std::fs::create_dir_all(&out).expect("user's folder");

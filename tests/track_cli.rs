@@ -11,7 +11,7 @@ use vts_tracker::TrackerConfig;
 #[test]
 fn a_recording_is_tracked_into_one_json_line_per_frame() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let text = DEFAULT_SCENARIO.replace("duration_s = 5.0", "duration_s = 1.2");
+    let text = vts::scenario::cut_to(DEFAULT_SCENARIO, 1.2, "default").expect("cut");
     let sc = Scenario::parse(&text, "short").expect("scenario");
     let rec = tmp.path().join("rec");
     generate(&sc, &text, &rec, 0, Default::default(), &mut |_, _| {}).expect("generate");

@@ -158,7 +158,11 @@ impl RecordingMeta {
         let i = &self.intrinsics;
         for (key, v) in [("intrinsics.fx", i.fx), ("intrinsics.fy", i.fy)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(field(key, v.to_string(), "a focal length > 0 pixels".into()));
+                return Err(field(
+                    key,
+                    v.to_string(),
+                    "a focal length > 0 pixels".into(),
+                ));
             }
         }
         for (key, v, side) in [
@@ -182,9 +186,9 @@ impl RecordingMeta {
                 "finite coefficients".into(),
             ));
         }
-        self.encoding.validate().map_err(|e| {
-            field("encoding", format!("{:?}", self.encoding), e.to_string())
-        })
+        self.encoding
+            .validate()
+            .map_err(|e| field("encoding", format!("{:?}", self.encoding), e.to_string()))
     }
 }
 
@@ -232,13 +236,24 @@ pub fn read_png_gray(
     expected: Option<(u32, u32)>,
 ) -> Result<(u32, u32, DepthSamples), CameraError> {
     let file = fs::File::open(path).map_err(io_err(path))?;
-    let png_err = |e: image::ImageError| CameraError::Png {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+    // A read that fails (a disk error) is not a broken PNG.
+    let png_err = |e: image::ImageError| match e {
+        image::ImageError::IoError(source)
+            if source.kind() != std::io::ErrorKind::UnexpectedEof =>
+        {
+            CameraError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        }
+        e => CameraError::Png {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        },
     };
     let decoder = image::codecs::png::PngDecoder::new(BufReader::new(file)).map_err(png_err)?;
-    let img = image::DynamicImage::from_decoder(decoder).map_err(png_err)?;
-    let (w, h) = (img.width(), img.height());
+    // The size is checked before anything is allocated: a header may claim any size.
+    let (w, h) = image::ImageDecoder::dimensions(&decoder);
     if let Some((ew, eh)) = expected {
         if (w, h) != (ew, eh) {
             return Err(CameraError::FrameSize {
@@ -250,6 +265,15 @@ pub fn read_png_gray(
             });
         }
     }
+    if w > MAX_SIDE || h > MAX_SIDE {
+        return Err(CameraError::Field {
+            path: path.to_path_buf(),
+            key: "PNG size".into(),
+            value: format!("{w}x{h}"),
+            expected: format!("at most {MAX_SIDE} pixels a side"),
+        });
+    }
+    let img = image::DynamicImage::from_decoder(decoder).map_err(png_err)?;
     let samples = match img {
         image::DynamicImage::ImageLuma8(b) => DepthSamples::Codes8(b.into_raw()),
         image::DynamicImage::ImageLuma16(b) => DepthSamples::Unit16(b.into_raw()),
@@ -375,13 +399,19 @@ fn read_index(dir: &Path, index_path: &Path) -> Result<Vec<(f64, PathBuf)>, Came
         };
         let mut parts = line.split_whitespace();
         let (Some(t), Some(rel), None) = (parts.next(), parts.next(), parts.next()) else {
-            return Err(parse_err(format!("`{line}`; expected `timestamp filename`")));
+            return Err(parse_err(format!(
+                "`{line}`; expected `timestamp filename`"
+            )));
         };
         let t: f64 = t
             .parse()
             .ok()
             .filter(|t: &f64| t.is_finite())
-            .ok_or_else(|| parse_err(format!("timestamp `{t}`; expected seconds as a finite number")))?;
+            .ok_or_else(|| {
+                parse_err(format!(
+                    "timestamp `{t}`; expected seconds as a finite number"
+                ))
+            })?;
         if let Some(&(prev, _)) = index.last() {
             if t <= prev {
                 return Err(parse_err(format!(

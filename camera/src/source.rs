@@ -219,7 +219,10 @@ mod tests {
         assert!((w.as_secs_f64() - 0.05).abs() < 1e-6, "{w:?}");
         // Non-finite stamps never wait (nor panic in Duration).
         assert_eq!(p.wait_for(f64::NAN, t), Duration::ZERO);
-        assert_eq!(p.wait_for(f64::INFINITY, t + MAX_PACED_WAIT * 3), MAX_PACED_WAIT);
+        assert_eq!(
+            p.wait_for(f64::INFINITY, t + MAX_PACED_WAIT * 3),
+            MAX_PACED_WAIT
+        );
     }
 
     #[test]

@@ -364,7 +364,11 @@ impl Gesture {
         if !(self.start_s().is_finite() && self.start_s() >= 0.0) {
             return bad(format!("gesture start_s {}; expected >= 0", self.start_s()));
         }
-        if let Some(p) = self.points().iter().find(|p| !p.iter().all(|c| c.is_finite())) {
+        if let Some(p) = self
+            .points()
+            .iter()
+            .find(|p| !p.iter().all(|c| c.is_finite()))
+        {
             return bad(format!(
                 "gesture point {p:?}; expected three finite coordinates (m)"
             ));

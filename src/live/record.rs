@@ -200,7 +200,7 @@ pub fn record(
 mod tests {
     use super::*;
     use std::time::Duration;
-    use vts_camera::{DepthEncoding, DepthKind, SensorProfile, StreamInfo};
+    use vts_camera::{DepthEncoding, DepthKind, StreamInfo};
 
     /// `n` tiny frames, delivered at once; `live` as asked.
     struct Burst {
@@ -211,14 +211,13 @@ mod tests {
     }
 
     fn burst(n: u64, live: bool) -> Burst {
-        let p = SensorProfile::zcam();
         Burst {
             info: StreamInfo {
                 name: "burst".into(),
                 width: 4,
                 height: 2,
                 fps: 30.0,
-                intrinsics: p.intrinsics,
+                intrinsics: vts_camera::Intrinsics::from_hfov(4, 2, 60.0),
                 kind: DepthKind::Radial,
                 encoding: DepthEncoding::Unit16 { unit_m: 0.001 },
                 live,

@@ -97,14 +97,18 @@ impl Default for TrackerConfig {
     }
 }
 
+/// The largest value any setting takes (mm, mm², px², px/s², Hz, s): beyond it squares and
+/// covariances lose their precision in f32 and the filters return NaN.
+pub const MAX_SETTING: f32 = 1e6;
+
 fn positive(key: &'static str, v: f32) -> Result<(), TrackerError> {
-    if v.is_finite() && v > 0.0 {
+    if v.is_finite() && v > 0.0 && v <= MAX_SETTING {
         Ok(())
     } else {
         Err(TrackerError::Config {
             key,
             value: v.to_string(),
-            expected: "a positive finite number",
+            expected: "a positive number, at most 1e6",
         })
     }
 }
@@ -189,9 +193,18 @@ impl TrackerConfig {
                 expected: "more than depth_step.min_area_mm2",
             });
         }
+        // The close-to-body retry grows within [step_mm, band_mm / 2].
+        if d.band_mm < 2.0 * d.step_mm {
+            return Err(TrackerError::Config {
+                key: "depth_step.band_mm",
+                value: d.band_mm.to_string(),
+                expected: "at least twice depth_step.step_mm",
+            });
+        }
         fraction("depth_step.max_cut", d.max_cut)?;
         fraction("depth_step.max_occluded", d.max_occluded)?;
         fraction("depth_step.max_edge", d.max_edge)?;
+        fraction("depth_step.max_cut_close", d.max_cut_close)?;
         positive("tip_band_mm", self.tip_band_mm)?;
         positive("association.gate_mm", self.association.gate_mm)?;
         let t = &self.touch;
@@ -206,18 +219,18 @@ impl TrackerConfig {
                 expected: "a touch plane nearer the camera than the hover plane",
             });
         }
-        if !(t.hysteresis_mm.is_finite() && t.hysteresis_mm >= 0.0) {
+        if !(t.hysteresis_mm >= 0.0 && t.hysteresis_mm <= MAX_SETTING) {
             return Err(TrackerError::Config {
                 key: "touch.hysteresis_mm",
                 value: t.hysteresis_mm.to_string(),
-                expected: "0 or more",
+                expected: "0 to 1e6",
             });
         }
-        if !(t.pre_push_mm.is_finite() && t.pre_push_mm >= 0.0) {
+        if !(t.pre_push_mm >= 0.0 && t.pre_push_mm <= MAX_SETTING) {
             return Err(TrackerError::Config {
                 key: "touch.pre_push_mm",
                 value: t.pre_push_mm.to_string(),
-                expected: "0 or more",
+                expected: "0 to 1e6",
             });
         }
         positive("touch.click_max_s", t.click_max_s)?;
@@ -229,11 +242,11 @@ impl TrackerConfig {
                 positive(key, v)?;
             }
         }
-        if !t.screen.centre_mm.iter().all(|c| c.is_finite()) {
+        if !t.screen.centre_mm.iter().all(|c| c.abs() <= MAX_SETTING) {
             return Err(TrackerError::Config {
                 key: "touch.screen.centre_mm",
                 value: format!("{:?}", t.screen.centre_mm),
-                expected: "two finite numbers (mm)",
+                expected: "two numbers within ±1e6 mm",
             });
         }
         match self.filter {
@@ -252,11 +265,11 @@ impl TrackerConfig {
             FilterConfig::OneEuro(o) => {
                 positive("filter.min_cutoff_hz", o.min_cutoff_hz)?;
                 positive("filter.d_cutoff_hz", o.d_cutoff_hz)?;
-                if !(o.beta >= 0.0 && o.beta.is_finite()) {
+                if !(o.beta >= 0.0 && o.beta <= MAX_SETTING) {
                     return Err(TrackerError::Config {
                         key: "filter.beta",
                         value: o.beta.to_string(),
-                        expected: "0 or more",
+                        expected: "0 to 1e6",
                     });
                 }
             }

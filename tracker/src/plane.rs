@@ -38,12 +38,17 @@ impl Plane {
     pub fn validate(&self, key: &'static str) -> Result<(), TrackerError> {
         let n = self.normal;
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        if !(len.is_finite() && (len - 1.0).abs() < 1e-3 && n[2] > 0.1 && self.offset_mm.is_finite() && self.offset_mm > 0.0) {
+        if !(len.is_finite()
+            && (len - 1.0).abs() < 1e-3
+            && n[2] > 0.1
+            && self.offset_mm > 0.0
+            && self.offset_mm <= 1e6)
+        {
             return Err(TrackerError::Config {
                 key,
                 value: format!("normal {:?}, offset {} mm", n, self.offset_mm),
                 expected:
-                    "a unit normal facing away from the camera (z > 0.1) and a finite offset > 0 mm",
+                    "a unit normal facing away from the camera (z > 0.1) and an offset of 0 to 1e6 mm",
             });
         }
         Ok(())

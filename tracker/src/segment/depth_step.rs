@@ -215,7 +215,7 @@ impl DepthStep {
                 // Close to the body: keep to the part well in front of it, and expect the
                 // band to cut much of the border (the hand goes on behind it).
                 let gap = body as f32 - depth.data()[seed as usize] as f32;
-                let band = (0.6 * gap).clamp(cfg.step_mm, 0.5 * cfg.band_mm);
+                let band = (0.6 * gap).min(0.5 * cfg.band_mm).max(cfg.step_mm);
                 verdict = self.grow(cfg, depth, rays, seed, band, cfg.max_cut_close);
             }
             if verdict == Verdict::Hand {
