@@ -211,23 +211,59 @@ pub fn write_png_gray(
     height: u32,
     samples: &DepthSamples,
 ) -> Result<(), CameraError> {
-    crate::output::write_whole_with(path, |w| {
-        let encoder = image::codecs::png::PngEncoder::new(&mut *w);
-        let result = match samples {
-            DepthSamples::Codes8(v) => {
-                encoder.write_image(v, width, height, image::ExtendedColorType::L8)
-            }
-            DepthSamples::Unit16(v) => {
-                let bytes: Vec<u8> = v.iter().flat_map(|s| s.to_ne_bytes()).collect();
-                encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16)
-            }
-        };
-        // A full disk is an I/O error, not a PNG problem.
-        result.map_err(|e| match e {
-            image::ImageError::IoError(e) => e,
-            other => std::io::Error::other(format!("encoding PNG: {other}")),
+    crate::output::write_whole_with(path, |w| encode_png_gray(w, width, height, samples))
+}
+
+/// Encodes a grey PNG into `w`. A writer that fails (a full disk) gives its own I/O error,
+/// not a PNG error.
+pub fn encode_png_gray(
+    w: &mut impl std::io::Write,
+    width: u32,
+    height: u32,
+    samples: &DepthSamples,
+) -> std::io::Result<()> {
+    let mut w = KeepError {
+        inner: w,
+        error: None,
+    };
+    let encoder = image::codecs::png::PngEncoder::new(&mut w);
+    let result = match samples {
+        DepthSamples::Codes8(v) => {
+            encoder.write_image(v, width, height, image::ExtendedColorType::L8)
+        }
+        DepthSamples::Unit16(v) => {
+            let bytes: Vec<u8> = v.iter().flat_map(|s| s.to_ne_bytes()).collect();
+            encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16)
+        }
+    };
+    // The encoder turns the writer's error into a string: report the writer's own.
+    match (result, w.error) {
+        (Ok(()), _) => Ok(()),
+        (Err(_), Some(e)) => Err(e),
+        (Err(e), None) => Err(std::io::Error::other(format!("encoding PNG: {e}"))),
+    }
+}
+
+/// A writer that keeps the first error of the writer it wraps.
+struct KeepError<'a, W> {
+    inner: &'a mut W,
+    error: Option<std::io::Error>,
+}
+
+impl<W: std::io::Write> std::io::Write for KeepError<'_, W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.inner.write(buf).inspect_err(|e| {
+            self.error
+                .get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
         })
-    })
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush().inspect_err(|e| {
+            self.error
+                .get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
+        })
+    }
 }
 
 /// Reads a grey PNG (8-bit or 16-bit) and checks its size against `expected` when given.
@@ -576,6 +612,33 @@ impl DepthSource for RecordingSource {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A disk with no space left.
+    struct Full;
+
+    impl std::io::Write for Full {
+        fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+            Err(std::io::Error::from(std::io::ErrorKind::StorageFull))
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_full_disk_is_reported_as_a_full_disk_not_as_a_bad_png() {
+        let samples = DepthSamples::Unit16(vec![7; 64 * 48]);
+        let e = encode_png_gray(&mut Full, 64, 48, &samples).expect_err("full");
+        assert_eq!(e.kind(), std::io::ErrorKind::StorageFull, "{e}");
+        let dir = tempfile::tempdir().expect("tmp");
+        let path = dir.path().join("x.png");
+        std::fs::write(&path, b"\x89PNG\r\n\x1a\n").expect("write");
+        let e = read_png_gray(&path, None).expect_err("truncated");
+        assert!(
+            matches!(e, CameraError::Png { .. }),
+            "a cut PNG is a PNG error: {e}"
+        );
+    }
     use crate::{DepthWindow, SensorProfile};
 
     fn meta_for(p: &SensorProfile) -> RecordingMeta {
