@@ -652,3 +652,36 @@ fn bad_command_line_values_are_errors_not_hangs() {
     }
     assert!(!t.path().join("x").exists() && !t.path().join("r").exists());
 }
+
+#[test]
+fn a_replay_whose_timestamps_jump_does_not_hang() {
+    let t = tempfile::tempdir().expect("tmp");
+    let rec = recording(t.path());
+    let broken = with_sidecar(&rec, &|_| {});
+    let index = std::fs::read_to_string(broken.join("depth.txt")).expect("index");
+    // Every frame after the first a day and more later, as a clock that jumped would stamp them.
+    let mut frames = 0;
+    let jumped: String = index
+        .lines()
+        .map(|l| {
+            if l.starts_with('#') {
+                return format!("{l}\n");
+            }
+            frames += 1;
+            let (ts, file) = l.split_once(' ').expect("timestamp file");
+            let t: f64 = ts.parse().expect("timestamp");
+            let t = if frames > 1 { t + 1e5 } else { t };
+            format!("{t:.6} {file}\n")
+        })
+        .collect();
+    std::fs::write(broken.join("depth.txt"), jumped).expect("index");
+    let source = format!("replay:{}", broken.display());
+    let child = vts()
+        .args(["live", "--source", &source, "--timing", "real"])
+        .current_dir(t.path())
+        .spawn()
+        .expect("spawn");
+    let o = finish(child, Duration::from_secs(30), "replay with a 1e5 s jump");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), frames);
+}

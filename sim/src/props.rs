@@ -163,6 +163,17 @@ impl PropSpec {
                 self.restitution
             )));
         }
+        for (name, v, max) in [
+            ("position_m", self.position_m, 100.0),
+            ("velocity_mps", self.velocity_mps, 100.0),
+            ("spin_radps", self.spin_radps, 1000.0),
+        ] {
+            if !v.iter().all(|c| c.abs() <= max) {
+                return Err(SimError::Invalid(format!(
+                    "prop {name} {v:?}; expected finite values within ±{max}"
+                )));
+            }
+        }
         Ok(())
     }
 
