@@ -28,7 +28,8 @@ enum Command {
     Run {
         /// Scenario file (TOML); the built-in default scenario when omitted.
         scenario: Option<PathBuf>,
-        /// Output folder (replaced only once the new one is complete).
+        /// Output folder: appears only once complete; an existing one is replaced then, and only
+        /// when vts wrote it (see --force).
         #[arg(long, default_value = "vts-run")]
         out: PathBuf,
         /// Replace `--out` even when vts did not write what is there.
@@ -48,7 +49,8 @@ enum Command {
     Generate {
         /// Scenario file (TOML); the built-in default scenario when omitted.
         scenario: Option<PathBuf>,
-        /// Output folder (replaced only once the new one is complete).
+        /// Output folder: appears only once complete; an existing one is replaced then, and only
+        /// when vts wrote it (see --force).
         #[arg(long, default_value = "vts-out")]
         out: PathBuf,
         /// Replace `--out` even when vts did not write what is there.

@@ -724,7 +724,10 @@ impl Scenario {
                 column: 1,
                 message: format!("[tracker] does not serialise: {e}"),
             })?;
-            cfg = crate::track::apply_settings(base, &text, &format!("{} [tracker]", self.name))?;
+            // Laid over the scenario's planes, so the settings are checked with them.
+            let planed = crate::track::config_for_scenario(base, self);
+            cfg =
+                crate::track::apply_settings(&planed, &text, &format!("{} [tracker]", self.name))?;
         }
         Ok(crate::track::config_for_scenario(&cfg, self))
     }

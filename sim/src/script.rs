@@ -280,6 +280,9 @@ pub enum Gesture {
     },
 }
 
+/// Most turns a circle gesture makes.
+pub const MAX_TURNS: f32 = 100.0;
+
 fn default_tap_s() -> f32 {
     0.8
 }
@@ -398,7 +401,14 @@ impl Gesture {
             } => {
                 pos("circle duration_s", *duration_s)?;
                 pos("circle radius_m", *radius_m)?;
-                pos("circle turns", *turns)
+                pos("circle turns", *turns)?;
+                // Each turn is 24 keys: a bound keeps a typo from filling memory.
+                if *turns > MAX_TURNS {
+                    return bad(format!(
+                        "circle turns {turns}; expected at most {MAX_TURNS}"
+                    ));
+                }
+                Ok(())
             }
             Gesture::Flick {
                 speed_mps,

@@ -101,14 +101,17 @@ impl Default for TrackerConfig {
 /// covariances lose their precision in f32 and the filters return NaN.
 pub const MAX_SETTING: f32 = 1e6;
 
+/// The smallest positive value a setting takes: below it, divisions by it overflow.
+pub const MIN_SETTING: f32 = 1e-3;
+
 fn positive(key: &'static str, v: f32) -> Result<(), TrackerError> {
-    if v.is_finite() && v > 0.0 && v <= MAX_SETTING {
+    if (MIN_SETTING..=MAX_SETTING).contains(&v) {
         Ok(())
     } else {
         Err(TrackerError::Config {
             key,
             value: v.to_string(),
-            expected: "a positive number, at most 1e6",
+            expected: "a positive number from 0.001 to 1e6",
         })
     }
 }
