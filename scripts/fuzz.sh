@@ -11,4 +11,4 @@ export VTS_FUZZ_SECONDS="$seconds"
 export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-$(od -An -N4 -tu4 /dev/urandom | tr -d ' ')}"
 echo "fuzzing each target for ${seconds} s, PROPTEST_RNG_SEED=${PROPTEST_RNG_SEED}"
 cargo test --release -p vts --test fuzz -- "$filter" --nocapture --test-threads 1 2>&1 \
-  | grep -E '^fuzz |panicked|minimal failing|test result'
+  | grep -oE 'fuzz [a-z-]+: .*|panicked.*|minimal failing.*|test result.*'

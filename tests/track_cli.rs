@@ -85,7 +85,7 @@ fn settings_merge_over_the_base_and_bad_ones_are_located() {
         ),
         (
             "[touch]\nhysteresis_mm = -1.0\n",
-            &["s.toml:2:1", "touch.hysteresis_mm", "0 or more"],
+            &["s.toml:2:1", "touch.hysteresis_mm", "0 to 1e6"],
         ),
         ("max_hands = 0\n", &["s.toml:1:1", "max_hands", "1 to 8"]),
         ("median = \"7x7\"\n", &["s.toml:1:", "7x7", "3x3"]),
