@@ -34,12 +34,12 @@ fn a_recording_is_tracked_into_one_json_line_per_frame() {
     assert!(lines
         .iter()
         .any(|l| !l["hands"].as_array().expect("hands").is_empty()));
-    // No partial file is left beside the output.
+    // No temporary or lock file is left beside the output.
     let names: Vec<String> = std::fs::read_dir(tmp.path())
         .expect("ls")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
         .collect();
-    assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
+    assert!(names.iter().all(|n| !n.contains(".vts-")), "{names:?}");
     // A missing recording is an error naming it, and writes nothing.
     let missing = tmp.path().join("nope");
     let err = track_recording(
