@@ -166,6 +166,12 @@ pub fn check_file_target(path: &Path, replace: Replace, sniff: Sniff) -> Result<
             reason: "is a folder; expected a file name".into(),
         });
     }
+    if meta.file_type().is_symlink() {
+        return Err(CameraError::OutputExists {
+            path: path.to_path_buf(),
+            reason: "is a symbolic link; vts does not replace links or write through them".into(),
+        });
+    }
     if replace == Replace::Any || meta.len() == 0 {
         return Ok(());
     }
@@ -190,6 +196,14 @@ pub fn check_dir_target(path: &Path, replace: Replace) -> Result<(), CameraError
     let Ok(meta) = fs::symlink_metadata(path) else {
         return Ok(());
     };
+    if meta.file_type().is_symlink() {
+        return Err(CameraError::OutputExists {
+            path: path.to_path_buf(),
+            reason: "is a symbolic link; vts does not replace links or write through them \
+                     (give the folder's own path)"
+                .into(),
+        });
+    }
     if !meta.is_dir() {
         return Err(CameraError::OutputExists {
             path: path.to_path_buf(),

@@ -225,3 +225,24 @@ fn concurrent_writers_never_mix_their_files() {
         .lines()
         .all(|l| l.split(' ').nth(1) == Some(writer.as_str())));
 }
+
+#[cfg(unix)]
+#[test]
+fn a_link_is_never_replaced_nor_written_through() {
+    let t = tempfile::tempdir().expect("tmp");
+    let real = t.path().join("real");
+    fs::create_dir(&real).expect("mkdir");
+    fs::write(real.join(MARKER), b"{}").expect("marker");
+    fs::write(real.join("keep"), b"keep").expect("write");
+    let link = t.path().join("link");
+    std::os::unix::fs::symlink(&real, &link).expect("link");
+    for replace in [Replace::Ours, Replace::Any] {
+        let err = StagedDir::create(&link, replace).expect_err("a link");
+        assert!(err.to_string().contains("symbolic link"), "{err}");
+    }
+    let file_link = t.path().join("f.jsonl");
+    std::os::unix::fs::symlink(real.join("keep"), &file_link).expect("link");
+    let err = write_text(&file_link, "ours").expect_err("a link");
+    assert!(err.to_string().contains("symbolic link"), "{err}");
+    assert_eq!(fs::read(real.join("keep")).expect("kept"), b"keep");
+}
