@@ -576,6 +576,19 @@ fn a_wrong_depth_unit_is_warned_about() {
         e.contains("0 of") && e.contains("check the depth unit"),
         "{e}"
     );
+    // Live on the same frames says so too.
+    let source = format!("replay:{}", broken.display());
+    let o = run(
+        &["live", "--source", &source, "--timing", "fast"],
+        t.path(),
+        "live",
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("check the depth unit"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -147,6 +147,10 @@ fn reconnect(
     }
 }
 
+/// Frames a live run looks at before it warns that none of their samples reach the
+/// tracker's depth window.
+pub const WINDOW_CHECK_FRAMES: u64 = 30;
+
 /// Runs the tracker live (see the module docs). `log` receives status lines (stderr in the
 /// command line). A first open that fails with a transient error (no camera yet) is
 /// waited out too when `reconnect` is set: pass `source` as `None` then.
@@ -166,6 +170,10 @@ pub fn run(
     let mut times = Vec::new();
     let mut first_t = None;
     let mut tracker: Option<Tracker> = None;
+    // The first frames are checked against the tracker's window once (a wrong unit).
+    let (near_mm, far_mm) = config.key_window_mm();
+    let window_m = (near_mm / 1000.0, far_mm / 1000.0);
+    let mut window_tally = Some((0u64, 0u64));
     'stream: loop {
         let src = match source.as_mut() {
             Some(src) => src,
@@ -219,6 +227,14 @@ pub fn run(
                     info.height,
                 )?),
             };
+            if let Some(tally) = window_tally.as_mut() {
+                let (v, w) = crate::track::count_in_window(&frame, window_m);
+                *tally = (tally.0 + v, tally.1 + w);
+                if s.frames + 1 >= WINDOW_CHECK_FRAMES {
+                    warn_window(spec, *tally, window_m, s.frames + 1, log);
+                    window_tally = None;
+                }
+            }
             let t0 = Instant::now();
             let o = t.process(&frame)?;
             times.push(t0.elapsed().as_secs_f64() * 1e3);
@@ -240,6 +256,9 @@ pub fn run(
             }
         }
     }
+    if let Some(tally) = window_tally.filter(|_| s.frames > 0) {
+        warn_window(spec, tally, window_m, s.frames, log);
+    }
     if let Some(src) = &source {
         s.frames_lost_by_source += src.frames_lost();
     }
@@ -249,6 +268,20 @@ pub fn run(
         s.track_ms_median = times[times.len() / 2];
     }
     Ok(s)
+}
+
+fn warn_window(
+    spec: &SourceSpec,
+    tally: (u64, u64),
+    window_m: (f32, f32),
+    frames: u64,
+    log: &mut dyn FnMut(&str),
+) {
+    if let Some(w) = crate::track::window_warning(tally, window_m) {
+        log(&format!(
+            "{spec}: warning: over the first {frames} frames, {w}"
+        ));
+    }
 }
 
 /// Tells the outputs the hands are gone (an empty frame), so a held touch is released.
