@@ -208,6 +208,13 @@ impl TrackerConfig {
         fraction("depth_step.max_occluded", d.max_occluded)?;
         fraction("depth_step.max_edge", d.max_edge)?;
         fraction("depth_step.max_cut_close", d.max_cut_close)?;
+        if !(1..=64).contains(&d.edge_margin_px) {
+            return Err(TrackerError::Config {
+                key: "depth_step.edge_margin_px",
+                value: d.edge_margin_px.to_string(),
+                expected: "1 to 64 pixels",
+            });
+        }
         positive("tip_band_mm", self.tip_band_mm)?;
         positive("association.gate_mm", self.association.gate_mm)?;
         let t = &self.touch;
