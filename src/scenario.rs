@@ -377,28 +377,22 @@ fn nth_err<T>(
 }
 
 /// Why a gesture's fingertip target lies beyond the arm's reach: the shoulder at 0.818 H
-/// above the floor and half the shoulder width aside (turned with the person's yaw), the
-/// reach (upper arm, forearm and hand) 0.44 H, with 5 % to spare. A walking person's
-/// shoulder moves, so their gestures are not checked here.
+/// above the floor and half the shoulder width aside, where the person stands and faces
+/// when the gesture starts (a walk moves and turns them), the reach (upper arm, forearm and
+/// hand) 0.44 H, with 5 % to spare.
 fn out_of_reach(
     person: &ActorSpec,
     g: &vts_sim::script::Gesture,
     camera_height_m: f32,
 ) -> Option<String> {
     use vts_sim::script::Gesture as G;
-    if person.walk.is_some() {
-        return None;
-    }
     let h = person.body.height_m;
     let side = g.hand();
+    let ([x, z], yaw) = person.floor_pose_at(g.start_s());
     // Body x turns to (cos yaw, 0, sin yaw) in the camera frame (see `vts_sim::actor`).
-    let (sin, cos) = person.yaw_deg.to_radians().sin_cos();
+    let (sin, cos) = yaw.sin_cos();
     let half = side.sign() * person.body.shoulder_width_m / 2.0;
-    let shoulder = [
-        person.position_m[0] + half * cos,
-        camera_height_m - 0.818 * h,
-        person.position_m[1] + half * sin,
-    ];
+    let shoulder = [x + half * cos, camera_height_m - 0.818 * h, z + half * sin];
     let reach = 0.44 * h * 1.05;
     let targets: Vec<[f32; 3]> = match g {
         G::Circle {

@@ -349,6 +349,15 @@ fn non_finite_or_impossible_scenario_values_are_errors_that_name_them() {
         )
     };
     Scenario::parse(&reach(0.0), "facing").expect("in reach facing the camera");
+    // A walker is checked where the walk has taken them when the gesture starts: 0.75 m on
+    // and turned sideways, from a target at arm's length where they set off.
+    let walker = reach(0.0).replace(
+        "yaw_deg = 0\n",
+        "yaw_deg = 0\n[people.walk]\nto_m = [1.5, 1.45]\nspeed_mps = 1.5\n",
+    );
+    assert!(walker.contains("[people.walk]"), "{walker}");
+    let e = scenario_error(&walker);
+    assert!(e.contains("reach"), "{e}\n{walker}");
     let e = scenario_error(&reach(180.0));
     assert!(e.contains("reach"), "{e}");
 }

@@ -60,6 +60,28 @@ fn sway() -> f32 {
     0.01
 }
 
+impl ActorSpec {
+    /// Where the person stands at time `t` (floor `[x, z]`, m, before sway) and their
+    /// heading (rad): the walk moves them and turns them the way they walk.
+    pub fn floor_pose_at(&self, t: f32) -> ([f32; 2], f32) {
+        let (mut x, mut z) = (self.position_m[0], self.position_m[1]);
+        let mut yaw = self.yaw_deg.to_radians();
+        if let Some(w) = &self.walk {
+            let d = Vec3::new(w.to_m[0] - x, 0.0, w.to_m[1] - z);
+            let len = d.length();
+            if len > 1e-4 {
+                let walked = ((t - w.start_s) * w.speed_mps).clamp(0.0, len);
+                let dir = d / len;
+                x += dir.x * walked;
+                z += dir.z * walked;
+                // Face the way of walking: body forward (sin yaw, 0, −cos yaw) = dir.
+                yaw = dir.x.atan2(-dir.z);
+            }
+        }
+        ([x, z], yaw)
+    }
+}
+
 /// Body-to-camera rotation for a person facing the camera (body X → x, Y → −y, Z → −z).
 fn facing_camera() -> Quat {
     Quat::from_rotation_x(std::f32::consts::PI)
@@ -162,20 +184,7 @@ impl Actor {
     /// Root (pelvis) frame at time `t`: position, heading, sway, walk.
     pub fn root_at(&self, t: f32) -> Affine3A {
         let s = &self.spec;
-        let (mut x, mut z) = (s.position_m[0], s.position_m[1]);
-        let mut yaw = s.yaw_deg.to_radians();
-        if let Some(w) = &s.walk {
-            let d = Vec3::new(w.to_m[0] - x, 0.0, w.to_m[1] - z);
-            let len = d.length();
-            if len > 1e-4 {
-                let walked = ((t - w.start_s) * w.speed_mps).clamp(0.0, len);
-                let dir = d / len;
-                x += dir.x * walked;
-                z += dir.z * walked;
-                // Face the way of walking: body forward (sin yaw, 0, −cos yaw) = dir.
-                yaw = dir.x.atan2(-dir.z);
-            }
-        }
+        let ([x, z], yaw) = s.floor_pose_at(t);
         // Idle sway: two slow incommensurate sines, so it never repeats exactly.
         let sx = s.sway_m * (0.7 * t * std::f32::consts::TAU * 0.23).sin();
         let sz = s.sway_m * 0.6 * (t * std::f32::consts::TAU * 0.17 + 1.0).sin();
