@@ -15,6 +15,7 @@ pub mod generate;
 pub mod interact;
 pub mod live;
 pub mod output;
+pub mod real;
 pub mod report;
 pub mod run;
 pub mod scenario;
@@ -76,6 +77,14 @@ pub enum HarnessError {
         /// The truth file.
         truth: PathBuf,
         /// What does not pair.
+        message: String,
+    },
+    /// A data set the command needs is absent.
+    #[error("{path}: {message}")]
+    MissingData {
+        /// The folder that is absent.
+        path: PathBuf,
+        /// Why it is needed and how to provide it.
         message: String,
     },
     /// The command was stopped (Ctrl-C) before its output was whole; nothing was written.

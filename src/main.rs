@@ -652,7 +652,11 @@ fn regress(dir: &Path, config: &str, only: Option<&str>) -> anyhow::Result<()> {
         .into_iter()
         .filter(|(_, s)| only.is_none_or(|o| s.name.contains(o)))
         .collect();
-    if lib.is_empty() {
+    let real_cases = vts::real::library(&dir.join("real"))?;
+    let any_real = real_cases
+        .iter()
+        .any(|(_, c)| only.is_none_or(|o| c.name.contains(o)));
+    if lib.is_empty() && !any_real {
         anyhow::bail!(
             "no scenario in {} {}; nothing was checked",
             dir.display(),
@@ -686,15 +690,69 @@ fn regress(dir: &Path, config: &str, only: Option<&str>) -> anyhow::Result<()> {
             );
         }
     }
+    let real = regress_real(&dir.join("real"), &base, only)?;
     println!(
-        "\n{} scenarios, {bounds} bounds, {missed} missed, in {:.1} s",
+        "\n{} scenarios, {bounds} bounds, {missed} missed; {} real cases, {} failed; in {:.1} s",
         lib.len(),
+        real.0,
+        real.1,
         started.elapsed().as_secs_f64()
     );
-    if missed > 0 {
-        anyhow::bail!("{missed} of {bounds} expected metrics missed");
+    if missed > 0 || real.1 > 0 {
+        anyhow::bail!(
+            "{missed} of {bounds} expected metrics missed, {} of {} real cases failed",
+            real.1,
+            real.0
+        );
     }
     Ok(())
+}
+
+/// Runs the real-frame cases of `dir`: (cases run, cases failed).
+fn regress_real(
+    dir: &Path,
+    base: &vts_tracker::TrackerConfig,
+    only: Option<&str>,
+) -> anyhow::Result<(usize, usize)> {
+    let cases = vts::real::library(dir)?;
+    let cases: Vec<_> = cases
+        .into_iter()
+        .filter(|(_, c)| only.is_none_or(|o| c.name.contains(o)))
+        .collect();
+    if cases.is_empty() {
+        return Ok((0, 0));
+    }
+    println!("\n| real case | frame | hands | found | false | missed | |\n|---|---|---|---|---|---|---|");
+    let (mut run, mut failed) = (0, 0);
+    for (path, case) in &cases {
+        let Some(loaded) = vts::real::load(path, case)? else {
+            println!("| {} | SKIPPED: {} is absent | | | | | |", case.name, case.folder.display());
+            continue;
+        };
+        let cfg = case.tracker_config(base)?;
+        let score = loaded
+            .score(cfg)
+            .with_context(|| format!("real case {}", path.display()))?;
+        run += 1;
+        failed += (!score.passed()) as usize;
+        for f in &score.frames {
+            let ok = f.found == f.annotated && f.false_hands == 0;
+            println!(
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                score.name,
+                f.frame,
+                f.annotated,
+                f.found,
+                f.false_hands,
+                f.missed,
+                if ok { "ok" } else { "MISSED" }
+            );
+        }
+        if score.touch_downs > 0 {
+            println!("| {} | all | touch-downs: {} (expected 0) | | | | MISSED |", score.name, score.touch_downs);
+        }
+    }
+    Ok((run, failed))
 }
 
 fn compare(dir: &Path, a: &str, b: &str) -> anyhow::Result<()> {

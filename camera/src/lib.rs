@@ -18,6 +18,7 @@
 #![deny(missing_docs)]
 
 pub mod cloud;
+pub mod import;
 mod error;
 mod frame;
 mod intrinsics;

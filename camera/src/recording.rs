@@ -5,6 +5,8 @@
 //!   vts-recording.json   sidecar: profile, size, rate, intrinsics, radial/z, encoding
 //!   depth.txt            TUM index: "# timestamp filename", then "0.033333 depth/0.033333.png"
 //!   depth/<t>.png        one PNG per frame: 16-bit grey for `unit16`, 8-bit grey for `codes8`
+//!   amplitude/<t>.png    optional (sidecar `amplitude: true`): 16-bit active brightness or
+//!                        IR of the same frame, same file name as its depth frame
 //! ```
 //!
 //! Timestamps are seconds from the start of the stream, written with 6 decimals. The
@@ -56,6 +58,10 @@ pub struct RecordingMeta {
     pub encoding: DepthEncoding,
     /// Number of frames in the index.
     pub frame_count: usize,
+    /// Whether every frame has an amplitude (active brightness / IR) image in
+    /// `amplitude/`, named as its depth frame; absent in older sidecars (false).
+    #[serde(default)]
+    pub amplitude: bool,
 }
 
 impl RecordingMeta {
@@ -121,6 +127,7 @@ impl RecordingMeta {
             kind,
             encoding,
             frame_count: 0,
+            amplitude: false,
         }
     }
 }
@@ -330,7 +337,12 @@ pub struct RecordingWriter {
     out: StagedDir,
     meta: RecordingMeta,
     index: Vec<(f64, String)>,
+    /// Frames written with an amplitude image.
+    with_amplitude: usize,
 }
+
+/// The folder of the amplitude images, beside `depth/`.
+pub const AMPLITUDE_DIR: &str = "amplitude";
 
 impl RecordingWriter {
     /// Starts a recording that will appear at `dir` when finished; `replace` says what an
@@ -344,6 +356,7 @@ impl RecordingWriter {
             out,
             meta,
             index: Vec::new(),
+            with_amplitude: 0,
         })
     }
 
@@ -352,7 +365,8 @@ impl RecordingWriter {
         self.out.path()
     }
 
-    /// Appends a frame; it must match the sidecar's size and encoding.
+    /// Appends a frame; it must match the sidecar's size and encoding. Its amplitude image,
+    /// when it has one, is written too: either every frame of a recording has one or none.
     pub fn write(&mut self, frame: &DepthFrame) -> Result<(), CameraError> {
         let m = &self.meta;
         if (frame.width(), frame.height()) != (m.width, m.height) {
@@ -384,7 +398,27 @@ impl RecordingWriter {
                 ),
             });
         }
-        let rel = format!("depth/{}", frame_file_name(frame.timestamp_s));
+        let name = frame_file_name(frame.timestamp_s);
+        if !self.index.is_empty() && frame.amplitude().is_some() != (self.with_amplitude > 0) {
+            return Err(CameraError::Samples {
+                context: format!(
+                    "RecordingWriter {} frame {}",
+                    self.out.target().display(),
+                    frame.sequence
+                ),
+                message: "some frames carry an amplitude image and some do not; expected \
+                          all or none"
+                    .into(),
+            });
+        }
+        if let Some(a) = frame.amplitude() {
+            let dir = self.out.path().join(AMPLITUDE_DIR);
+            fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+            let samples = DepthSamples::Unit16(a.to_vec());
+            write_png_gray(&dir.join(&name), m.width, m.height, &samples)?;
+            self.with_amplitude += 1;
+        }
+        let rel = format!("depth/{name}");
         write_png_gray(
             &self.out.path().join(&rel),
             m.width,
@@ -406,6 +440,7 @@ impl RecordingWriter {
         }
         fs::write(&index_path, text).map_err(io_err(&index_path))?;
         self.meta.frame_count = self.index.len();
+        self.meta.amplitude = self.with_amplitude > 0;
         let sidecar = staging.join(SIDECAR);
         let json = serde_json::to_string_pretty(&self.meta).map_err(|e| CameraError::Parse {
             path: sidecar.clone(),
@@ -573,7 +608,26 @@ impl Recording {
         let mut frame = DepthFrame::from_samples(w, h, m.encoding, m.kind, samples)?;
         frame.sequence = i as u64;
         frame.timestamp_s = *t;
+        if m.amplitude {
+            frame.set_amplitude(Some(self.amplitude(path)?))?;
+        }
         Ok(frame)
+    }
+
+    /// The amplitude image beside the depth frame at `depth_path` (16-bit, the sidecar's
+    /// size).
+    fn amplitude(&self, depth_path: &Path) -> Result<Vec<u16>, CameraError> {
+        let m = &self.meta;
+        let name = depth_path.file_name().unwrap_or_default();
+        let path = self.dir.join(AMPLITUDE_DIR).join(name);
+        match read_png_gray(&path, Some((m.width, m.height)))? {
+            (_, _, DepthSamples::Unit16(v)) => Ok(v),
+            (_, _, DepthSamples::Codes8(_)) => Err(CameraError::PixelFormat {
+                path,
+                found: "L8".into(),
+                expected: "L16 (16-bit amplitude)",
+            }),
+        }
     }
 
     /// A [`DepthSource`] that replays the frames in order.
@@ -689,6 +743,45 @@ mod tests {
             }
             assert!(src.next_frame().expect("end").is_none());
         }
+    }
+
+    #[test]
+    fn amplitude_images_round_trip_and_must_be_on_every_frame() {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let p = SensorProfile::kinect_v2();
+        let n = (p.width * p.height) as usize;
+        let dir = tmp.path().join("rec");
+        let mut w = RecordingWriter::create(&dir, meta_for(&p), Replace::Ours).expect("create");
+        let frames: Vec<_> = (0..2)
+            .map(|s| {
+                let mut f = frame_for(&p, s);
+                let amp = (0..n).map(|i| ((i as u64 * 31 + s) % 4096) as u16).collect();
+                f.set_amplitude(Some(amp)).expect("amplitude");
+                f
+            })
+            .collect();
+        for f in &frames {
+            w.write(f).expect("write");
+        }
+        // A frame without one among frames with one is refused, not written half.
+        assert!(w.write(&frame_for(&p, 2)).is_err());
+        w.finish().expect("finish");
+        let rec = Recording::open(&dir).expect("open");
+        assert!(rec.meta().amplitude);
+        for (i, f) in frames.iter().enumerate() {
+            let g = rec.frame(i).expect("frame");
+            assert_eq!(g.amplitude(), f.amplitude(), "frame {i}'s amplitude");
+        }
+        // A missing amplitude file is an error naming it, not a frame without amplitude.
+        let first = dir
+            .join(AMPLITUDE_DIR)
+            .join(frame_file_name(frames[0].timestamp_s));
+        fs::remove_file(&first).expect("rm");
+        let e = match rec.frame(0) {
+            Ok(_) => panic!("frame 0 read without its amplitude file"),
+            Err(e) => e.to_string(),
+        };
+        assert!(e.contains(AMPLITUDE_DIR), "{e}");
     }
 
     #[test]
