@@ -108,6 +108,7 @@ fn bench(c: &mut Criterion) {
                 ds.segment(
                     &cfg.depth_step,
                     black_box(&s.filtered),
+                    &s.decoded,
                     &s.key,
                     &rays,
                     2,

@@ -722,11 +722,17 @@ fn regress_real(
     if cases.is_empty() {
         return Ok((0, 0));
     }
-    println!("\n| real case | frame | hands | found | false | missed | |\n|---|---|---|---|---|---|---|");
+    println!(
+        "\n| real case | frame | hands | found | false | missed | |\n|---|---|---|---|---|---|---|"
+    );
     let (mut run, mut failed) = (0, 0);
     for (path, case) in &cases {
         let Some(loaded) = vts::real::load(path, case)? else {
-            println!("| {} | SKIPPED: {} is absent | | | | | |", case.name, case.folder.display());
+            println!(
+                "| {} | SKIPPED: {} is absent | | | | | |",
+                case.name,
+                case.folder.display()
+            );
             continue;
         };
         let cfg = case.tracker_config(base)?;
@@ -749,7 +755,10 @@ fn regress_real(
             );
         }
         if score.touch_downs > 0 {
-            println!("| {} | all | touch-downs: {} (expected 0) | | | | MISSED |", score.name, score.touch_downs);
+            println!(
+                "| {} | all | touch-downs: {} (expected 0) | | | | MISSED |",
+                score.name, score.touch_downs
+            );
         }
     }
     Ok((run, failed))

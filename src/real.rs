@@ -314,10 +314,9 @@ fn annotated_frames(
     folder: &Path,
     case: &RealCase,
 ) -> Result<Vec<AnnotatedFrame>, String> {
-    let frames = ann
-        .get("frames")
-        .and_then(|f| f.as_object())
-        .ok_or("`frames` is absent; expected {\"NAME.png\": {\"hands\": N, \"box\": [x, y, w, h]}}")?;
+    let frames = ann.get("frames").and_then(|f| f.as_object()).ok_or(
+        "`frames` is absent; expected {\"NAME.png\": {\"hands\": N, \"box\": [x, y, w, h]}}",
+    )?;
     let mut out = Vec::with_capacity(frames.len());
     for (name, v) in frames {
         let hands = v
@@ -328,7 +327,12 @@ fn annotated_frames(
         let as_box = |b: &serde_json::Value| -> Result<[f32; 4], String> {
             let v: Vec<f32> = b
                 .as_array()
-                .map(|a| a.iter().filter_map(|x| x.as_f64()).map(|x| x as f32).collect())
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|x| x.as_f64())
+                        .map(|x| x as f32)
+                        .collect()
+                })
                 .unwrap_or_default();
             <[f32; 4]>::try_from(v)
                 .map_err(|_| format!("frames.{name}: box {b}; expected [x, y, width, height]"))
@@ -359,7 +363,12 @@ fn annotated_frames(
         });
     }
     let number = |f: &AnnotatedFrame| {
-        let name = f.files.depth.file_name().unwrap_or_default().to_string_lossy();
+        let name = f
+            .files
+            .depth
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy();
         let digits: String = name.chars().filter(|c| c.is_ascii_digit()).collect();
         (digits.parse::<u64>().unwrap_or(u64::MAX), name.into_owned())
     };

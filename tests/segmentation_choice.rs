@@ -103,15 +103,10 @@ fn depth_steps_detect_hands_better_than_the_x_depth_threshold() {
             f1(&a) >= f1(&b),
             "{name}: depth step {a:?} vs x-depth {b:?}"
         );
-        // Close to the body the depth step's recall depends much on the noise realization
-        // (0.21–0.46 over seeds 1–5, 0.18 with this one), so it is only held to a sixth.
-        let floor = if name == "hand close to the body" {
-            6
-        } else {
-            3
-        };
+        // Held to four fifths in every scene: close to the body the retry reaches most of
+        // the way to the body (0.964 recall over seeds 1-5 and 7).
         assert!(
-            a.found * floor >= a.truth,
+            a.found * 5 >= a.truth * 4,
             "{name}: depth step finds too few: {a:?}"
         );
         totals[0] += f1(&a);

@@ -54,7 +54,11 @@ pub fn png_files(dir: &Path) -> Result<Vec<PathBuf>, CameraError> {
         .filter(|p| p.is_file() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")))
         .collect();
     let key = |p: &PathBuf| {
-        let name = p.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        let name = p
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
         let digits: String = name
             .chars()
             .skip_while(|c| !c.is_ascii_digit())

@@ -18,9 +18,9 @@
 #![deny(missing_docs)]
 
 pub mod cloud;
-pub mod import;
 mod error;
 mod frame;
+pub mod import;
 mod intrinsics;
 pub mod output;
 mod profile;

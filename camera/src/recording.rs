@@ -755,7 +755,9 @@ mod tests {
         let frames: Vec<_> = (0..2)
             .map(|s| {
                 let mut f = frame_for(&p, s);
-                let amp = (0..n).map(|i| ((i as u64 * 31 + s) % 4096) as u16).collect();
+                let amp = (0..n)
+                    .map(|i| ((i as u64 * 31 + s) % 4096) as u16)
+                    .collect();
                 f.set_amplitude(Some(amp)).expect("amplitude");
                 f
             })

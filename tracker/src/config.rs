@@ -39,6 +39,10 @@ pub struct AssocConfig {
     pub gate_mm: f32,
     /// Frames a track survives without a measurement.
     pub max_missed: u32,
+    /// Frames in a row a new track must be measured in before it is reported and
+    /// `entered` is sent (1: at once). A track that misses a frame before that is dropped:
+    /// a one-frame fragment never becomes a hand. Tracks already confirmed are not delayed.
+    pub confirm_frames: u32,
 }
 
 impl Default for AssocConfig {
@@ -46,6 +50,7 @@ impl Default for AssocConfig {
         Self {
             gate_mm: 150.0,
             max_missed: 5,
+            confirm_frames: 2,
         }
     }
 }
@@ -208,6 +213,8 @@ impl TrackerConfig {
         fraction("depth_step.max_occluded", d.max_occluded)?;
         fraction("depth_step.max_edge", d.max_edge)?;
         fraction("depth_step.max_cut_close", d.max_cut_close)?;
+        fraction("depth_step.max_invalid", d.max_invalid)?;
+        positive("depth_step.max_thickness_mm", d.max_thickness_mm)?;
         if !(1..=64).contains(&d.edge_margin_px) {
             return Err(TrackerError::Config {
                 key: "depth_step.edge_margin_px",
@@ -217,6 +224,13 @@ impl TrackerConfig {
         }
         positive("tip_band_mm", self.tip_band_mm)?;
         positive("association.gate_mm", self.association.gate_mm)?;
+        if !(1..=30).contains(&self.association.confirm_frames) {
+            return Err(TrackerError::Config {
+                key: "association.confirm_frames",
+                value: self.association.confirm_frames.to_string(),
+                expected: "1 to 30 frames",
+            });
+        }
         let t = &self.touch;
         let axis_hover = t.hover.offset_mm / t.hover.normal[2];
         let axis_touch = t.touch.offset_mm / t.touch.normal[2];

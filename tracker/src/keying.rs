@@ -42,6 +42,8 @@ pub struct KeyStats {
     /// Mean of the spans' middle columns, weighted by their widths (the body's middle when
     /// the user fills the key).
     pub mean_x: f32,
+    /// The far limit the key applied, mm: a surface cut off by it continues beyond.
+    pub far_mm: u16,
 }
 
 /// Keeps `z` in `[near, far]` (of `inp`, or of `out` itself when `inp` is `None`);
@@ -114,6 +116,7 @@ impl Key {
             None => (0, w, 0, h),
         };
         stats.spans.clear();
+        stats.far_mm = self.far_mm;
         let (mut weight, mut sum_mid) = (0.0f64, 0.0f64);
         let (near, far) = (self.near_mm.max(1), self.far_mm);
         #[cfg(target_arch = "x86_64")]

@@ -106,6 +106,10 @@ struct Track {
     filter: PointFilter,
     touch: TouchTracker,
     missed: u32,
+    /// Frames measured in a row while tentative; confirmed once it reaches
+    /// `association.confirm_frames` (then reported, `entered` sent).
+    seen: u32,
+    confirmed: bool,
     predicted: [f32; 2],
     last_tip_mm: [f32; 3],
     last_plane: [f32; 2],
@@ -117,7 +121,9 @@ struct Track {
 /// Every stage's scratch, kept between frames.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
-    /// Decoded and then keyed depth, z mm (keyed in place).
+    /// Decoded depth, z mm, before keying (0: the camera measured nothing).
+    pub decoded: DepthImage,
+    /// Keyed depth, z mm (0: nothing, or outside the key).
     pub keyed: DepthImage,
     /// Median-filtered depth.
     pub filtered: DepthImage,
@@ -253,8 +259,9 @@ impl Tracker {
         let (w, h) = (self.width as usize, self.height as usize);
         s.filtered.resize(w, h);
         s.mask.resize(w, h);
-        s.decoder.decode(frame, &self.rays, &mut s.keyed);
-        self.key.apply_in_place(&mut s.keyed, &mut s.key);
+        s.keyed.resize(w, h);
+        s.decoder.decode(frame, &self.rays, &mut s.decoded);
+        self.key.apply(&s.decoded, &mut s.keyed, &mut s.key)?;
         s.median
             .apply(&s.keyed, &s.key, self.cfg.median, &mut s.filtered)?;
         self.segment_stats = match self.cfg.segmentation {
@@ -265,6 +272,7 @@ impl Tracker {
             SegmentMethod::DepthStep => s.depth_step.segment(
                 &self.cfg.depth_step,
                 &s.filtered,
+                &s.decoded,
                 &s.key,
                 &self.rays,
                 self.cfg.max_hands,
@@ -375,6 +383,8 @@ impl Tracker {
                 None => break,
             }
         }
+        // A tentative track that misses a frame was a fragment: it goes without a word.
+        self.tracks.retain(|tr| tr.confirmed || tr.missed == 0);
         for tr in self.tracks.iter_mut().filter(|tr| tr.missed > max_missed) {
             let px = tr.filter.position();
             if let Some(kind) = tr.touch.lost() {
@@ -419,23 +429,33 @@ impl Tracker {
                 filter: PointFilter::new(&self.cfg.filter, b.tip_px),
                 touch: TouchTracker::default(),
                 missed: 0,
+                seen: 0,
+                confirmed: false,
                 predicted: b.tip_px,
                 last_tip_mm: b.tip_mm,
                 last_plane: entered_plane,
                 last_screen: entered_screen,
                 matched: Some(mi),
             });
-            ev(
-                EventKind::Entered,
-                id,
-                side,
-                b.tip_px,
-                entered_plane,
-                entered_screen,
-            );
+        }
+        let confirm = self.cfg.association.confirm_frames;
+        for tr in self.tracks.iter_mut().filter(|tr| !tr.confirmed) {
+            tr.seen += 1;
+            if tr.seen >= confirm {
+                tr.confirmed = true;
+                let px = tr.filter.position();
+                ev(
+                    EventKind::Entered,
+                    tr.id,
+                    tr.side,
+                    px,
+                    tr.last_plane,
+                    tr.last_screen,
+                );
+            }
         }
         self.tracks.sort_unstable_by_key(|tr| tr.id);
-        for tr in self.tracks.iter_mut() {
+        for tr in self.tracks.iter_mut().filter(|tr| tr.confirmed) {
             let px = tr.filter.position();
             let pointer_mm = self.rays.point_at_mm(px[0], px[1], tr.last_tip_mm[2]);
             let (plane_mm, screen) = self.screen.map(pointer_mm);

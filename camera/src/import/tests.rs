@@ -20,7 +20,15 @@ fn spec(unit_m: f64) -> PngImport {
 
 fn png16(path: &Path, w: u32, h: u32, value: u16) {
     let n = (w * h) as usize;
-    let v: Vec<u16> = (0..n).map(|i| if i % 5 == 0 { 0 } else { value + (i % 9) as u16 }).collect();
+    let v: Vec<u16> = (0..n)
+        .map(|i| {
+            if i % 5 == 0 {
+                0
+            } else {
+                value + (i % 9) as u16
+            }
+        })
+        .collect();
     write_png_gray(path, w, h, &DepthSamples::Unit16(v)).expect("png");
 }
 
@@ -34,7 +42,13 @@ fn frame(dir: &Path, name: &str) -> PngFrame {
 #[test]
 fn files_are_ordered_by_the_number_in_their_names() {
     let tmp = tempfile::tempdir().expect("tmp");
-    for n in ["frame_10.png", "frame_9.png", "b.png", "frame_100.PNG", "notes.txt"] {
+    for n in [
+        "frame_10.png",
+        "frame_9.png",
+        "b.png",
+        "frame_100.PNG",
+        "notes.txt",
+    ] {
         std::fs::write(tmp.path().join(n), b"x").expect("write");
     }
     let names: Vec<String> = png_files(tmp.path())
@@ -42,7 +56,10 @@ fn files_are_ordered_by_the_number_in_their_names() {
         .iter()
         .map(|p| p.file_name().expect("name").to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names, ["frame_9.png", "frame_10.png", "frame_100.PNG", "b.png"]);
+    assert_eq!(
+        names,
+        ["frame_9.png", "frame_10.png", "frame_100.PNG", "b.png"]
+    );
 }
 
 #[test]
@@ -78,12 +95,25 @@ fn bad_inputs_name_the_file_and_write_nothing() {
     let d = tmp.path();
     png16(&d.join("ok.png"), 32, 24, 1000);
     png16(&d.join("small.png"), 16, 12, 1000);
-    write_png_gray(&d.join("eight.png"), 32, 24, &DepthSamples::Codes8(vec![9; 32 * 24]))
-        .expect("png");
+    write_png_gray(
+        &d.join("eight.png"),
+        32,
+        24,
+        &DepthSamples::Codes8(vec![9; 32 * 24]),
+    )
+    .expect("png");
     let out = d.join("rec");
     let cases: [(Vec<PngFrame>, f64, &[&str]); 4] = [
-        (vec![frame(d, "ok.png"), frame(d, "small.png")], 0.001, &["small.png", "16", "32"]),
-        (vec![frame(d, "eight.png")], 0.001, &["eight.png", "L8", "16-bit"]),
+        (
+            vec![frame(d, "ok.png"), frame(d, "small.png")],
+            0.001,
+            &["small.png", "16", "32"],
+        ),
+        (
+            vec![frame(d, "eight.png")],
+            0.001,
+            &["eight.png", "L8", "16-bit"],
+        ),
         // mm read as 0.1 mm: the scene would be at 0.1 m... and as metres at 1 km.
         (vec![frame(d, "ok.png")], 1.0, &["ok.png", "unit", "1004"]),
         (vec![], 0.001, &["no PNG frames"]),

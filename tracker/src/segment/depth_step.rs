@@ -30,6 +30,10 @@ use crate::image::{DepthImage, Image};
 use crate::keying::KeyStats;
 use crate::TrackerError;
 
+/// Forearm and hand, elbow to fingertip, mm: forearm 27 cm and hand 21 cm (ANSUR II 2012,
+/// 95th percentiles of men).
+const ARM_MM: f32 = 480.0;
+
 /// Settings of the depth-step segmentation (all lengths mm, areas mm²).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -59,6 +63,20 @@ pub struct DepthStepConfig {
     /// this close has reached the edge (at least 1; the default 2 covers the 5×5 median's
     /// border).
     pub edge_margin_px: u32,
+    /// Largest thickness of a hand: the diameter of the largest disc inside the region,
+    /// mm. A palm is at most 9.8 cm
+    /// broad (hand breadth, ANSUR II 2012, 95th percentile of men), 11.5 cm with the
+    /// thumb; a head at least 13.9 cm (head breadth, 5th percentile of women), a desk or a
+    /// wall far more.
+    pub max_thickness_mm: f32,
+    /// Largest fraction of the border of a hand found at an extremity that borders pixels
+    /// the camera measured nothing at (its silhouette then comes from dropout, not from
+    /// the hand: a fragment of a dark or grazing surface). Hands nearer than the body are
+    /// not held to it: a short-range camera measures nothing behind them.
+    pub max_invalid: f32,
+    /// Also seed at the extremities of depth-continuous surfaces (a hand held out
+    /// sideways at the body's depth; see [`super::extremity`]).
+    pub extremities: bool,
 }
 
 impl Default for DepthStepConfig {
@@ -75,6 +93,9 @@ impl Default for DepthStepConfig {
             max_occluded: 0.25,
             max_edge: 0.05,
             edge_margin_px: 2,
+            max_thickness_mm: 125.0,
+            max_invalid: 0.3,
+            extremities: true,
         }
     }
 }
@@ -93,6 +114,11 @@ pub struct DepthStep {
     kept: Vec<u32>,
     /// The kept regions' seeds (their nearest points), camera frame, mm.
     kept_seeds: Vec<[f32; 3]>,
+    /// Chamfer distances over the bounding box of the region being measured.
+    runs: Vec<u16>,
+    /// The key's far limit this frame, mm.
+    key_far_mm: f32,
+    extremities: super::extremity::Extremities,
 }
 
 /// Why a region was not kept (for the retry rule).
@@ -114,17 +140,21 @@ impl DepthStep {
         self.next_stamp
     }
 
-    /// Segments `depth` (keyed, filtered) into `mask`, finding at most `max_hands` hands.
+    /// Segments `depth` (keyed, filtered) into `mask`, finding at most `max_hands` hands;
+    /// `raw` is the depth before keying (0 where the camera measured nothing).
+    #[allow(clippy::too_many_arguments)]
     pub fn segment(
         &mut self,
         cfg: &DepthStepConfig,
         depth: &DepthImage,
+        raw: &DepthImage,
         key: &KeyStats,
         rays: &PixelRays,
         max_hands: usize,
         mask: &mut Image<u8>,
     ) -> Result<SegmentStats, TrackerError> {
         depth.check_same_size(mask, "depth-step segmentation")?;
+        depth.check_same_size(raw, "depth-step segmentation (raw depth)")?;
         let (w, h) = (depth.width(), depth.height());
         mask.fill(0);
         if self.stamp.len() != w * h {
@@ -134,6 +164,15 @@ impl DepthStep {
         }
         self.kept.clear();
         self.kept_seeds.clear();
+        // Worst cases, once: a warm tracker never allocates here.
+        self.kept.reserve(max_hands);
+        self.kept_seeds.reserve(max_hands);
+        self.region.clear();
+        self.region.reserve(w * h);
+        if cfg.extremities {
+            self.extremities.prepare(w, h);
+        }
+        self.key_far_mm = key.far_mm as f32;
         let frame_first_stamp = self.next_stamp + 1;
 
         self.sample.clear();
@@ -210,23 +249,30 @@ impl DepthStep {
                 self.stamp[seed as usize] = stamp;
                 continue;
             }
-            let mut verdict = self.grow(cfg, depth, rays, seed, cfg.band_mm, cfg.max_cut);
+            let mut verdict =
+                self.grow(cfg, depth, raw, rays, seed, cfg.band_mm, cfg.max_cut, false);
             if verdict == Verdict::TooBigOrCut {
                 // Close to the body: keep to the part well in front of it, and expect the
                 // band to cut much of the border (the hand goes on behind it).
                 let gap = body as f32 - depth.data()[seed as usize] as f32;
-                let band = (0.6 * gap).min(0.5 * cfg.band_mm).max(cfg.step_mm);
-                verdict = self.grow(cfg, depth, rays, seed, band, cfg.max_cut_close);
+                let band = (0.7 * gap).min(cfg.band_mm).max(cfg.step_mm);
+                verdict = self.grow(cfg, depth, raw, rays, seed, band, cfg.max_cut_close, false);
             }
             if verdict == Verdict::Hand {
                 found += 1;
-                self.kept.push(self.next_stamp);
-                self.kept_seeds.push(sp);
-                let data = mask.data_mut();
-                for &p in &self.region {
-                    data[p as usize] = found as u8;
-                }
+                self.keep(sp, found, mask);
             }
+        }
+        if cfg.extremities && (found as usize) < max_hands {
+            found = self.extremity_hands(
+                cfg,
+                (depth, raw),
+                rays,
+                max_hands,
+                found,
+                frame_first_stamp,
+                mask,
+            );
         }
         Ok(SegmentStats {
             body_mm: Some(body),
@@ -234,18 +280,142 @@ impl DepthStep {
         })
     }
 
+    /// Hands at the extremities of depth-continuous surfaces, after the `found` ones.
+    #[allow(clippy::too_many_arguments)]
+    fn extremity_hands(
+        &mut self,
+        cfg: &DepthStepConfig,
+        (depth, raw): (&DepthImage, &DepthImage),
+        rays: &PixelRays,
+        max_hands: usize,
+        mut found: u32,
+        frame_first_stamp: u32,
+        mask: &mut Image<u8>,
+    ) -> u32 {
+        let w = depth.width();
+        let m = (cfg.edge_margin_px as usize).max(1);
+        self.extremities
+            .find(depth, rays, cfg.step_mm, m, cfg.max_area_mm2);
+        for i in 0..self.extremities.seeds.len() {
+            if found as usize >= max_hands {
+                break;
+            }
+            let seed = self.extremities.seeds[i];
+            if self.stamp[seed as usize] >= frame_first_stamp {
+                continue; // tried already, from a nearer seed
+            }
+            let z = depth.data()[seed as usize] as f32;
+            let sp = rays.point_mm(seed as usize % w, seed as usize / w, z);
+            // Within a forearm and a hand of a kept hand: its own fingers, or (behind it) its
+            // elbow, which ends the body's surface when the forearm points at the camera.
+            let own_arm = self.kept_seeds.iter().any(|k| {
+                let d2 = (sp[0] - k[0]).powi(2) + (sp[1] - k[1]).powi(2) + (sp[2] - k[2]).powi(2);
+                d2 < cfg.extent_mm * cfg.extent_mm
+                    || (d2 < ARM_MM * ARM_MM && sp[2] - k[2] > 0.5 * cfg.band_mm)
+            });
+            if own_arm {
+                continue;
+            }
+            let v = self.grow(cfg, depth, raw, rays, seed, cfg.band_mm, cfg.max_cut, true);
+            if v == Verdict::Hand {
+                found += 1;
+                self.keep(sp, found, mask);
+            }
+        }
+        found
+    }
+
+    /// Records the region just grown as hand number `n`, seeded at `seed_mm`.
+    fn keep(&mut self, seed_mm: [f32; 3], n: u32, mask: &mut Image<u8>) {
+        self.kept.push(self.next_stamp);
+        self.kept_seeds.push(seed_mm);
+        let data = mask.data_mut();
+        for &p in &self.region {
+            data[p as usize] = n as u8;
+        }
+    }
+
+    /// The region's thickness (see [`DepthStepConfig::max_thickness_mm`]), mm: the
+    /// diameter of the largest disc inside it, from a 3-4 chamfer distance transform
+    /// (within 8 % of Euclidean; Borgefors 1986) over its bounding box.
+    fn thickness_mm(&mut self, depth: &DepthImage, rays: &PixelRays) -> f32 {
+        let w = depth.width();
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+        for &p in &self.region {
+            let (x, y) = (p as usize % w, p as usize / w);
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+        if x0 > x1 {
+            return 0.0;
+        }
+        // One pixel of padding all round: outside the region, distance 0.
+        let (bw, bh) = (x1 - x0 + 3, y1 - y0 + 3);
+        self.runs.clear();
+        // The largest box there can be, once: a warm tracker never allocates here.
+        self.runs.reserve((w + 2) * (depth.height() + 2));
+        self.runs.resize(bw * bh, 0);
+        for &p in &self.region {
+            let (x, y) = (p as usize % w, p as usize / w);
+            self.runs[(y - y0 + 1) * bw + x - x0 + 1] = u16::MAX;
+        }
+        let d = &mut self.runs;
+        for y in 1..bh - 1 {
+            for x in 1..bw - 1 {
+                let i = y * bw + x;
+                if d[i] != 0 {
+                    let m = (d[i - 1].saturating_add(3))
+                        .min(d[i - bw].saturating_add(3))
+                        .min(d[i - bw - 1].saturating_add(4))
+                        .min(d[i - bw + 1].saturating_add(4));
+                    d[i] = d[i].min(m);
+                }
+            }
+        }
+        let (mut best, mut at) = (0u16, 0usize);
+        for y in (1..bh - 1).rev() {
+            for x in (1..bw - 1).rev() {
+                let i = y * bw + x;
+                if d[i] != 0 {
+                    let m = (d[i + 1].saturating_add(3))
+                        .min(d[i + bw].saturating_add(3))
+                        .min(d[i + bw + 1].saturating_add(4))
+                        .min(d[i + bw - 1].saturating_add(4));
+                    d[i] = d[i].min(m);
+                    if d[i] > best {
+                        (best, at) = (d[i], (y - 1 + y0) * w + x - 1 + x0);
+                    }
+                }
+            }
+        }
+        // `best / 3` pixels to the nearest pixel outside: a disc of 2·r − 1 pixels across.
+        let diameter_px = (2.0 * best as f32 / 3.0 - 1.0).max(1.0);
+        diameter_px * rays.mm_per_px(depth.data()[at] as f32)
+    }
+
     /// Grows one region from `seed` with a fresh stamp; the region's pixels are left in
     /// `self.region`.
+    #[allow(clippy::too_many_arguments)]
     fn grow(
         &mut self,
         cfg: &DepthStepConfig,
         depth: &DepthImage,
+        raw: &DepthImage,
         rays: &PixelRays,
         seed: u32,
         band_mm: f32,
         max_cut: f32,
+        extremity: bool,
     ) -> Verdict {
+        // A hand found at an extremity (not nearer than the body) has weaker evidence: its
+        // silhouette must come from the hand, not from dropout or the image's edge.
+        let (max_invalid, max_edge) = if extremity {
+            (cfg.max_invalid, 0.0)
+        } else {
+            (1.0, cfg.max_edge)
+        };
         let stamp = self.fresh_stamp();
+        let rd = raw.data();
+        let mut invalid = 0u32;
         let (w, h) = (depth.width(), depth.height());
         let d = depth.data();
         let seed_z = d[seed as usize];
@@ -308,8 +478,15 @@ impl DepthStep {
                     continue;
                 }
                 let zq = d[q] as f32;
+                // Nothing beside a sample within a step of the key's far limit: the
+                // surface may go on beyond the key, so the key cut it there.
+                if d[q] == 0 && zp + step >= self.key_far_mm {
+                    cut += 1;
+                    continue;
+                }
                 if d[q] == 0 || zq > zp + step {
                     clean += 1;
+                    invalid += (rd[q] == 0) as u32;
                     continue;
                 }
                 if zq < zp - step {
@@ -336,9 +513,11 @@ impl DepthStep {
         }
         if joins
             || at_edge
-            || edge as f32 > cfg.max_edge * border
+            || edge as f32 > max_edge * border
             || area < cfg.min_area_mm2
             || occluded as f32 > cfg.max_occluded * border
+            || invalid as f32 > max_invalid * border
+            || self.thickness_mm(depth, rays) > cfg.max_thickness_mm
         {
             return Verdict::No;
         }

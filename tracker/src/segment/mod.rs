@@ -10,6 +10,7 @@
 //! Both write a mask (`0` = not hand, non-zero = hand) for the labeller.
 
 pub mod depth_step;
+pub mod extremity;
 pub mod x_depth;
 
 use serde::{Deserialize, Serialize};

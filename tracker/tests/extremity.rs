@@ -1,0 +1,118 @@
+//! A hand that is not the nearest thing: drawn people at one depth, the arm stretched out
+//! sideways. The hand at the arm's end is found; the head (too thick), the legs (cut by
+//! the image border), a silhouette drawn by dropout and a body cut by the border are not.
+
+use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, Intrinsics};
+use vts_tracker::{Plane, Tracker, TrackerConfig};
+
+const W: u32 = 640;
+const H: u32 = 480;
+/// The person's depth, mm.
+const Z: f32 = 2000.0;
+
+fn k() -> Intrinsics {
+    Intrinsics::from_hfov(W, H, 60.0)
+}
+
+/// Millimetres at the person's depth to pixels.
+fn px(mm: f32) -> f32 {
+    mm * k().fx / Z
+}
+
+/// Draws a standing person at `x0` (torso's left edge, px) on `background` (mm, 0 = none).
+fn person(x0: f32, arm: bool, background: u16) -> DepthFrame {
+    let mut v = vec![background; (W * H) as usize];
+    let mut fill = |x: f32, y: f32, w: f32, h: f32| {
+        for yy in (y.max(0.0) as u32)..((y + h).min(H as f32) as u32) {
+            for xx in (x.max(0.0) as u32)..((x + w).min(W as f32) as u32) {
+                v[(yy * W + xx) as usize] = Z as u16;
+            }
+        }
+    };
+    let top = 15.0;
+    let (head, neck, torso_w, torso_h) = (px(170.0), px(60.0), px(380.0), px(600.0));
+    let cx = x0 + torso_w / 2.0;
+    // Head as a disc of 170 mm drawn row by row.
+    let r = head / 2.0;
+    for i in 0..(head as i32) {
+        let dy = i as f32 - r;
+        let half = (r * r - dy * dy).max(0.0).sqrt();
+        fill(cx - half, top + i as f32, 2.0 * half, 1.0);
+    }
+    fill(cx - px(55.0), top + head, px(110.0), neck + 1.0);
+    let shoulder = top + head + neck;
+    fill(x0, shoulder, torso_w, torso_h);
+    let hip = shoulder + torso_h;
+    fill(x0 + px(30.0), hip, px(150.0), H as f32);
+    fill(x0 + torso_w - px(180.0), hip, px(150.0), H as f32);
+    if arm {
+        let (arm_len, arm_w) = (px(620.0), px(110.0));
+        let ay = shoulder + px(30.0);
+        fill(x0 + torso_w, ay, arm_len, arm_w);
+        // Palm (90 mm) and four fingers (18 × 75 mm) at the arm's end.
+        let palm_x = x0 + torso_w + arm_len;
+        fill(palm_x, ay - px(10.0), px(90.0), px(100.0));
+        for f in 0..4 {
+            fill(
+                palm_x + px(90.0),
+                ay - px(5.0) + f as f32 * px(24.0),
+                px(75.0),
+                px(18.0),
+            );
+        }
+    }
+    DepthFrame::from_samples(
+        W,
+        H,
+        DepthEncoding::Unit16 { unit_m: 0.001 },
+        DepthKind::Z,
+        DepthSamples::Unit16(v),
+    )
+    .expect("frame")
+}
+
+/// Hand centroids the default tracker reports, planes at 1.6 / 1.5 m (key to 2.4 m).
+fn hands(frame: &DepthFrame) -> Vec<[f32; 2]> {
+    let mut cfg = TrackerConfig::default();
+    cfg.touch.hover = Plane::at_z(1600.0);
+    cfg.touch.touch = Plane::at_z(1500.0);
+    let mut t = Tracker::new(cfg, k(), W, H).expect("tracker");
+    t.detect(frame)
+        .expect("detect")
+        .iter()
+        .map(|b| b.centroid_px)
+        .collect()
+}
+
+#[test]
+fn a_hand_held_out_sideways_at_the_bodys_depth_is_found_and_nothing_else() {
+    let x0 = 60.0;
+    let found = hands(&person(x0, true, 3500));
+    assert_eq!(found.len(), 1, "hands at {found:?}");
+    let palm_x = x0 + px(380.0) + px(620.0);
+    let c = found[0];
+    assert!(
+        c[0] > palm_x - px(40.0) && c[0] < palm_x + px(200.0),
+        "centroid {c:?}, palm from x = {palm_x}"
+    );
+}
+
+#[test]
+fn the_same_person_without_the_arm_has_no_hand() {
+    // The head is an extremity too: 170 mm is no hand.
+    assert_eq!(hands(&person(60.0, false, 3500)), Vec::<[f32; 2]>::new());
+}
+
+#[test]
+fn a_silhouette_drawn_by_dropout_is_not_a_hand() {
+    // No depth around the person at all: the hand's outline comes from missing samples.
+    assert_eq!(hands(&person(60.0, true, 0)), Vec::<[f32; 2]>::new());
+}
+
+#[test]
+fn a_body_cut_by_the_image_border_has_no_hand() {
+    assert_eq!(
+        hands(&person(-px(250.0), false, 3500)),
+        Vec::<[f32; 2]>::new()
+    );
+}
