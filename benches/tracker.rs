@@ -44,6 +44,8 @@ fn bench(c: &mut Criterion) {
         let paper = config_for_scenario(&TrackerConfig::paper(), &sc);
         for (name, cfg) in [("default", default), ("paper", paper)] {
             let mut t = Tracker::new(cfg, k, w, h).expect("tracker");
+            // Twice: a new track is reported once it is confirmed, on its second frame.
+            t.process(&f).expect("process");
             let hands = t.process(&f).expect("process").hands.len();
             assert_eq!(
                 hands, 2,

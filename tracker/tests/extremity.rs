@@ -116,3 +116,29 @@ fn a_body_cut_by_the_image_border_has_no_hand() {
         Vec::<[f32; 2]>::new()
     );
 }
+
+#[test]
+fn a_surface_cut_off_by_the_keys_far_limit_is_not_a_hand() {
+    // A hand-sized patch just inside the key's far limit (2.4 m), nothing else measured
+    // nearer: the surface it belongs to goes on beyond the key, so its outline is the
+    // key's, not a hand's. The same patch well inside the key is a hand.
+    let patch = |z: u16| {
+        let mut v = vec![3500u16; (W * H) as usize];
+        let (x0, y0, side) = (300u32, 200u32, px(90.0) as u32);
+        for y in y0..y0 + side {
+            for x in x0..x0 + side {
+                v[(y * W + x) as usize] = z;
+            }
+        }
+        DepthFrame::from_samples(
+            W,
+            H,
+            DepthEncoding::Unit16 { unit_m: 0.001 },
+            DepthKind::Z,
+            DepthSamples::Unit16(v),
+        )
+        .expect("frame")
+    };
+    assert_eq!(hands(&patch(2390)).len(), 0, "at the key's far limit");
+    assert_eq!(hands(&patch(2000)).len(), 1, "inside the key");
+}
