@@ -213,8 +213,8 @@ pub fn evaluate(sc: &Scenario, base: &TrackerConfig) -> Result<ScenarioResult, H
     Ok(result_of(sc, &sim, &outputs, &cfg))
 }
 
-/// The scenario files of `dir` (`*.toml`, sorted), parsed.
-pub fn library(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, HarnessError> {
+/// The `*.toml` files of `dir`, sorted by path.
+pub fn toml_files(dir: &Path) -> Result<Vec<PathBuf>, HarnessError> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|source| HarnessError::Io {
             path: dir.into(),
@@ -224,7 +224,12 @@ pub fn library(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, HarnessError> {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     paths.sort();
-    paths
+    Ok(paths)
+}
+
+/// The scenario files of `dir` (`*.toml`, sorted), parsed.
+pub fn library(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, HarnessError> {
+    toml_files(dir)?
         .into_iter()
         .map(|p| Scenario::load(&p).map(|s| (p, s)))
         .collect()

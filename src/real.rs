@@ -224,16 +224,7 @@ pub fn library(dir: &Path) -> Result<Vec<(PathBuf, RealCase)>, HarnessError> {
     if !dir.is_dir() {
         return Ok(Vec::new());
     }
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|source| HarnessError::Io {
-            path: dir.into(),
-            source,
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    paths.sort();
-    paths
+    crate::evaluate::toml_files(dir)?
         .into_iter()
         .map(|p| RealCase::load(&p).map(|c| (p, c)))
         .collect()
@@ -308,7 +299,7 @@ pub fn load(case_path: &Path, case: &RealCase) -> Result<Option<LoadedCase>, Har
     }))
 }
 
-/// The annotations' frames, ordered by the number in their names.
+/// The annotations' frames, in [`vts_camera::import::frame_order`].
 fn annotated_frames(
     ann: &serde_json::Value,
     folder: &Path,
@@ -362,17 +353,7 @@ fn annotated_frames(
             boxes,
         });
     }
-    let number = |f: &AnnotatedFrame| {
-        let name = f
-            .files
-            .depth
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy();
-        let digits: String = name.chars().filter(|c| c.is_ascii_digit()).collect();
-        (digits.parse::<u64>().unwrap_or(u64::MAX), name.into_owned())
-    };
-    out.sort_by_cached_key(number);
+    out.sort_by_cached_key(|f| vts_camera::import::frame_order(&f.files.depth));
     Ok(out)
 }
 

@@ -53,21 +53,24 @@ pub fn png_files(dir: &Path) -> Result<Vec<PathBuf>, CameraError> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")))
         .collect();
-    let key = |p: &PathBuf| {
-        let name = p
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
-        let digits: String = name
-            .chars()
-            .skip_while(|c| !c.is_ascii_digit())
-            .take_while(|c| c.is_ascii_digit())
-            .collect();
-        (digits.parse::<u64>().map_or(u64::MAX, |n| n), name)
-    };
-    files.sort_by_cached_key(key);
+    files.sort_by_cached_key(|p| frame_order(p));
     Ok(files)
+}
+
+/// The order of frame files: by the first number in the file name (`frame_9` before
+/// `frame_10`), names without a number last, then by name.
+pub fn frame_order(path: &Path) -> (u64, String) {
+    let name = path
+        .file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
+    let digits: String = name
+        .chars()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(|c| c.is_ascii_digit())
+        .collect();
+    (digits.parse::<u64>().unwrap_or(u64::MAX), name)
 }
 
 /// Reads one frame: its depth (16-bit, `size` when given) and amplitude.

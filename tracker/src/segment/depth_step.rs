@@ -13,12 +13,19 @@
 //!    a hand's, less than `max_cut` of its border is cut, less than `max_occluded` is
 //!    occluded, less than `max_edge` lies on the image's edge, it touches
 //!    no region kept before (at any depth step: that would be the hand's own arm), and its
-//!    seed is not at the image's edge. A region too large or
-//!    too cut is tried once more from the same seed with half the band (a hand held flat
-//!    against the body shows a shallower step).
+//!    seed is not at the image's edge. A region too large or too cut is tried once more
+//!    from the same seed with a band reaching 70 % of the way to the body, at most the
+//!    full band (a hand held close to the body shows a shallower step).
 //!
 //! A seed more than half a band behind a hand kept before and within its extent is that
 //! hand's forearm (a depth step can part the two) and is passed over.
+//!
+//! Every region is also held to `max_thickness_mm` (its largest inscribed disc), and an
+//! edge onto nothing from a sample within a step of the key's far limit is *cut*, not
+//! clean. When the nearest seeds leave hands to find, seeds at the geodesic extremities of
+//! depth-continuous surfaces ([`super::extremity`]) are grown the same way and held to
+//! more: no edge on the image's border, at most `max_invalid` of the border on samples
+//! the camera measured nothing at, and not within a forearm behind a kept hand.
 //!
 //! Regions kept are written into the mask as 1, 2, … in the order found.
 
