@@ -15,6 +15,7 @@ use vts_tracker::image::{DepthImage, Image};
 use vts_tracker::keying::{Key, KeyStats};
 use vts_tracker::label::{label_bfs, Labeller};
 use vts_tracker::median::{median_naive, Median, MedianSize};
+use vts_tracker::reflectivity::Reflectivity;
 use vts_tracker::segment::{DepthStep, XDepth};
 use vts_tracker::{Tracker, TrackerConfig};
 
@@ -105,12 +106,24 @@ fn bench(c: &mut Criterion) {
         });
         let mut mask = Image::<u8>::new(ws, hs);
         let mut ds = DepthStep::default();
+        let mut refl = Reflectivity::default();
+        c.bench_function("stage_reflectivity_reference", |b| {
+            b.iter(|| {
+                refl.prepare(
+                    cfg.min_reflectivity,
+                    black_box(&s.decoded),
+                    f.amplitude(),
+                    &rays,
+                )
+            })
+        });
         c.bench_function("stage_segment_depth_step", |b| {
             b.iter(|| {
                 ds.segment(
                     &cfg.depth_step,
                     black_box(&s.filtered),
                     &s.decoded,
+                    refl.light(&s.decoded, f.amplitude(), &rays),
                     &s.key,
                     &rays,
                     2,

@@ -76,6 +76,11 @@ pub struct TrackerConfig {
     /// The fingertip is the mean of the hand's pixels within this of its nearest point to
     /// the touch plane, mm.
     pub tip_band_mm: f32,
+    /// Smallest apparent reflectance of a hand (amplitude × distance²), as a fraction of
+    /// the frame's 90th percentile: a wrapped surface returns far less light than its
+    /// reported depth implies ([`crate::reflectivity`]). 0 turns the test off; frames
+    /// without amplitude skip it.
+    pub min_reflectivity: f32,
     /// Association.
     pub association: AssocConfig,
     /// The position filter.
@@ -95,6 +100,7 @@ impl Default for TrackerConfig {
             depth_step: DepthStepConfig::default(),
             min_area_px: 20,
             tip_band_mm: 15.0,
+            min_reflectivity: 0.1,
             association: AssocConfig::default(),
             filter: FilterConfig::default(),
             touch: TouchConfig::default(),
@@ -223,6 +229,7 @@ impl TrackerConfig {
             });
         }
         positive("tip_band_mm", self.tip_band_mm)?;
+        fraction("min_reflectivity", self.min_reflectivity)?;
         positive("association.gate_mm", self.association.gate_mm)?;
         if !(1..=30).contains(&self.association.confirm_frames) {
             return Err(TrackerError::Config {

@@ -8,7 +8,8 @@
 //! Stages, one module each, each with scratch it reuses:
 //! [`depth`] (decode to z mm) → [`keying`] (depth window, ROI) → [`median`] (3×3 / 5×5,
 //! ignores missing samples) → [`segment`] (the paper's x-depth, or depth steps) →
-//! [`label`] (8-connected components) → [`moments`] (centroid, area, orientation,
+//! [`label`] (8-connected components) → [`reflectivity`] (wrapped surfaces out) →
+//! [`moments`] (centroid, area, orientation,
 //! fingertip, 3D) → [`assoc`] (stable ids) → [`filter`] (the paper's Kalman, One Euro, an
 //! IMM) → [`touch`] (hover and touch planes) → [`events`].
 //!
@@ -42,6 +43,7 @@ pub mod label;
 pub mod median;
 pub mod moments;
 pub mod plane;
+pub mod reflectivity;
 pub mod segment;
 pub mod simd;
 pub mod touch;

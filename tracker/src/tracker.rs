@@ -19,6 +19,7 @@ use crate::keying::{Key, KeyStats};
 use crate::label::Labeller;
 use crate::median::Median;
 use crate::moments::{measure, Blob};
+use crate::reflectivity::Reflectivity;
 use crate::segment::{DepthStep, SegmentMethod, SegmentStats, XDepth};
 use crate::touch::{ScreenMap, TouchState, TouchTracker};
 use crate::TrackerError;
@@ -139,6 +140,7 @@ pub struct Scratch {
     pub labeller: Labeller,
     decoder: Decoder,
     median: Median,
+    reflectivity: Reflectivity,
     blobs: Vec<Blob>,
 }
 
@@ -261,7 +263,12 @@ impl Tracker {
         s.mask.resize(w, h);
         s.keyed.resize(w, h);
         s.decoder.decode(frame, &self.rays, &mut s.decoded);
+        let amplitude = frame.amplitude();
+        s.reflectivity
+            .prepare(self.cfg.min_reflectivity, &s.decoded, amplitude, &self.rays);
         self.key.apply(&s.decoded, &mut s.keyed, &mut s.key)?;
+        s.reflectivity
+            .remove_unlit(&mut s.keyed, &s.key.spans, amplitude, &self.rays);
         s.median
             .apply(&s.keyed, &s.key, self.cfg.median, &mut s.filtered)?;
         self.segment_stats = match self.cfg.segmentation {
@@ -273,6 +280,7 @@ impl Tracker {
                 &self.cfg.depth_step,
                 &s.filtered,
                 &s.decoded,
+                s.reflectivity.light(&s.decoded, amplitude, &self.rays),
                 &s.key,
                 &self.rays,
                 self.cfg.max_hands,
@@ -283,7 +291,16 @@ impl Tracker {
         let comps = s.labeller.components();
         s.blobs.clear();
         for (i, c) in comps.iter().enumerate() {
-            if c.area < self.cfg.min_area_px {
+            if c.area < self.cfg.min_area_px
+                || !s.reflectivity.passes(
+                    i as u32 + 1,
+                    c,
+                    s.labeller.labels(),
+                    &s.decoded,
+                    amplitude,
+                    &self.rays,
+                )
+            {
                 continue;
             }
             let b = measure(

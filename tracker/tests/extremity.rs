@@ -1,6 +1,8 @@
 //! A hand that is not the nearest thing: drawn people at one depth, the arm stretched out
-//! sideways. The hand at the arm's end is found; the head (too thick), the legs (cut by
-//! the image border), a silhouette drawn by dropout and a body cut by the border are not.
+//! sideways. The hand at the arm's end is found, also when nothing is measured around the
+//! person (a background beyond the camera's range); the head (too thick), the legs (cut by
+//! the image border), a hand-shaped fragment that dropout cut off all round and a body cut
+//! by the border are not.
 
 use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, Intrinsics};
 use vts_tracker::{Plane, Tracker, TrackerConfig};
@@ -19,8 +21,18 @@ fn px(mm: f32) -> f32 {
     mm * k().fx / Z
 }
 
+/// What the person's right side shows.
+#[derive(Clone, Copy, PartialEq)]
+enum Arm {
+    None,
+    /// The arm stretched out sideways, the hand at its end.
+    Out,
+    /// The hand where `Out` has it, the arm not drawn (lost to dropout).
+    HandOnly,
+}
+
 /// Draws a standing person at `x0` (torso's left edge, px) on `background` (mm, 0 = none).
-fn person(x0: f32, arm: bool, background: u16) -> DepthFrame {
+fn person(x0: f32, arm: Arm, background: u16) -> DepthFrame {
     let mut v = vec![background; (W * H) as usize];
     let mut fill = |x: f32, y: f32, w: f32, h: f32| {
         for yy in (y.max(0.0) as u32)..((y + h).min(H as f32) as u32) {
@@ -45,10 +57,12 @@ fn person(x0: f32, arm: bool, background: u16) -> DepthFrame {
     let hip = shoulder + torso_h;
     fill(x0 + px(30.0), hip, px(150.0), H as f32);
     fill(x0 + torso_w - px(180.0), hip, px(150.0), H as f32);
-    if arm {
+    if arm != Arm::None {
         let (arm_len, arm_w) = (px(620.0), px(110.0));
         let ay = shoulder + px(30.0);
-        fill(x0 + torso_w, ay, arm_len, arm_w);
+        if arm == Arm::Out {
+            fill(x0 + torso_w, ay, arm_len, arm_w);
+        }
         // Palm (90 mm) and four fingers (18 × 75 mm) at the arm's end.
         let palm_x = x0 + torso_w + arm_len;
         fill(palm_x, ay - px(10.0), px(90.0), px(100.0));
@@ -87,7 +101,10 @@ fn hands(frame: &DepthFrame) -> Vec<[f32; 2]> {
 #[test]
 fn a_hand_held_out_sideways_at_the_bodys_depth_is_found_and_nothing_else() {
     let x0 = 60.0;
-    let found = hands(&person(x0, true, 3500));
+    assert_one_hand_at_the_arms_end(&hands(&person(x0, Arm::Out, 3500)), x0);
+}
+
+fn assert_one_hand_at_the_arms_end(found: &[[f32; 2]], x0: f32) {
     assert_eq!(found.len(), 1, "hands at {found:?}");
     let palm_x = x0 + px(380.0) + px(620.0);
     let c = found[0];
@@ -98,21 +115,35 @@ fn a_hand_held_out_sideways_at_the_bodys_depth_is_found_and_nothing_else() {
 }
 
 #[test]
-fn the_same_person_without_the_arm_has_no_hand() {
-    // The head is an extremity too: 170 mm is no hand.
-    assert_eq!(hands(&person(60.0, false, 3500)), Vec::<[f32; 2]>::new());
+fn the_hand_is_found_when_nothing_is_measured_around_the_person() {
+    // A background beyond the camera's range: the outline is dropout all round, but the
+    // hand goes on into the arm (its wrist), which a fragment of dropout does not.
+    assert_one_hand_at_the_arms_end(&hands(&person(60.0, Arm::Out, 0)), 60.0);
 }
 
 #[test]
-fn a_silhouette_drawn_by_dropout_is_not_a_hand() {
-    // No depth around the person at all: the hand's outline comes from missing samples.
-    assert_eq!(hands(&person(60.0, true, 0)), Vec::<[f32; 2]>::new());
+fn the_same_person_without_the_arm_has_no_hand() {
+    // The head is an extremity too: 170 mm is no hand.
+    assert_eq!(
+        hands(&person(60.0, Arm::None, 3500)),
+        Vec::<[f32; 2]>::new()
+    );
+}
+
+#[test]
+fn a_hand_shaped_fragment_cut_off_by_dropout_is_not_a_hand() {
+    // Nothing measured around it nor between it and the body: a patch of a surface that
+    // dropout cut out, its whole outline from missing samples.
+    assert_eq!(
+        hands(&person(60.0, Arm::HandOnly, 0)),
+        Vec::<[f32; 2]>::new()
+    );
 }
 
 #[test]
 fn a_body_cut_by_the_image_border_has_no_hand() {
     assert_eq!(
-        hands(&person(-px(250.0), false, 3500)),
+        hands(&person(-px(250.0), Arm::None, 3500)),
         Vec::<[f32; 2]>::new()
     );
 }

@@ -25,7 +25,11 @@
 //! clean. When the nearest seeds leave hands to find, seeds at the geodesic extremities of
 //! depth-continuous surfaces ([`super::extremity`]) are grown the same way and held to
 //! more: no edge on the image's border, at most `max_invalid` of the border on samples
-//! the camera measured nothing at, and not within a forearm behind a kept hand.
+//! the camera measured nothing at unless a tenth of it is a wrist (cut by the band or the
+//! extent: the hand goes on into the forearm), and not within a forearm behind a kept hand.
+//!
+//! Seeds of either kind must pass the frame's amplitude test ([`crate::reflectivity`]):
+//! a seed on a wrapped surface would spend an attempt.
 //!
 //! Regions kept are written into the mask as 1, 2, … in the order found.
 
@@ -35,11 +39,17 @@ use super::{lower_median_in, SegmentStats};
 use crate::geometry::PixelRays;
 use crate::image::{DepthImage, Image};
 use crate::keying::KeyStats;
+use crate::reflectivity::Light;
 use crate::TrackerError;
 
 /// Forearm and hand, elbow to fingertip, mm: forearm 27 cm and hand 21 cm (ANSUR II 2012,
 /// 95th percentiles of men).
 const ARM_MM: f32 = 480.0;
+
+/// Least part of the border of a hand found at an extremity, bordered by dropout, that
+/// the band or the extent cut (its wrist): a hand at the end of a limb goes on into the
+/// forearm; a fragment of a surface broken up by dropout ends all round.
+const MIN_WRIST: f32 = 0.1;
 
 /// Settings of the depth-step segmentation (all lengths mm, areas mm²).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -112,7 +122,9 @@ impl Default for DepthStepConfig {
 pub struct DepthStep {
     sample: Vec<u16>,
     hist: Vec<u32>,
+    /// Seed pixels in raster order, then (`by_depth`) nearest first.
     seeds: Vec<u32>,
+    by_depth: Vec<u32>,
     /// Stamp per pixel: which region attempt visited it.
     stamp: Vec<u32>,
     next_stamp: u32,
@@ -148,13 +160,15 @@ impl DepthStep {
     }
 
     /// Segments `depth` (keyed, filtered) into `mask`, finding at most `max_hands` hands;
-    /// `raw` is the depth before keying (0 where the camera measured nothing).
+    /// `raw` is the depth before keying (0 where the camera measured nothing), `light` the
+    /// reflectivity test seeds must pass (`None`: off).
     #[allow(clippy::too_many_arguments)]
     pub fn segment(
         &mut self,
         cfg: &DepthStepConfig,
         depth: &DepthImage,
         raw: &DepthImage,
+        light: Option<Light<'_>>,
         key: &KeyStats,
         rays: &PixelRays,
         max_hands: usize,
@@ -176,6 +190,11 @@ impl DepthStep {
         self.kept_seeds.reserve(max_hands);
         self.region.clear();
         self.region.reserve(w * h);
+        self.seeds.clear();
+        self.seeds.reserve(w * h);
+        self.by_depth.reserve(w * h);
+        self.hist.clear();
+        self.hist.reserve(crate::image::MAX_DEPTH_MM as usize + 2);
         if cfg.extremities {
             self.extremities.prepare(w, h);
         }
@@ -218,31 +237,35 @@ impl DepthStep {
                 }
                 let x0 = a as usize + ci * 16;
                 for (i, &z) in chunk.iter().enumerate() {
-                    if z.wrapping_sub(1) < limit {
-                        self.seeds.push((y * w + x0 + i) as u32);
+                    let x = x0 + i;
+                    if z.wrapping_sub(1) < limit && light.is_none_or(|l| l.lit(x, y)) {
+                        self.seeds.push((y * w + x) as u32);
                     }
                 }
             }
         }
 
+        self.sort_seeds_by_depth(depth);
         let attempts = 4 * max_hands + 4;
         let mut found = 0u32;
+        let mut next = 0;
         for _ in 0..attempts {
             if found as usize >= max_hands {
                 break;
             }
-            // The nearest seed no region of this frame has visited.
-            let mut best: Option<(u16, u32)> = None;
-            for &s in &self.seeds {
-                if self.stamp[s as usize] >= frame_first_stamp {
-                    continue;
-                }
-                let z = depth.data()[s as usize];
-                if best.is_none_or(|(bz, _)| z < bz) {
-                    best = Some((z, s));
-                }
+            // The nearest seed no region of this frame has visited (visits only accumulate
+            // within a frame, so the cursor never goes back).
+            while self
+                .by_depth
+                .get(next)
+                .is_some_and(|&s| self.stamp[s as usize] >= frame_first_stamp)
+            {
+                next += 1;
             }
-            let Some((seed_z, seed)) = best else { break };
+            let Some(&seed) = self.by_depth.get(next) else {
+                break;
+            };
+            let seed_z = depth.data()[seed as usize];
             // Just behind a hand kept before and next to it: that hand's forearm, seen past
             // the hand's band (a depth step can part the two).
             let sp = rays.point_mm(seed as usize % w, seed as usize / w, seed_z as f32);
@@ -273,7 +296,7 @@ impl DepthStep {
         if cfg.extremities && (found as usize) < max_hands {
             found = self.extremity_hands(
                 cfg,
-                (depth, raw),
+                (depth, raw, light),
                 rays,
                 max_hands,
                 found,
@@ -287,12 +310,42 @@ impl DepthStep {
         })
     }
 
+    /// Orders `seeds` nearest first into `by_depth`, raster order among equal depths (a
+    /// counting sort: depths are whole millimetres).
+    fn sort_seeds_by_depth(&mut self, depth: &DepthImage) {
+        let d = depth.data();
+        self.by_depth.clear();
+        let Some(lo) = self.seeds.iter().map(|&s| d[s as usize]).min() else {
+            return;
+        };
+        let hi = self
+            .seeds
+            .iter()
+            .map(|&s| d[s as usize])
+            .max()
+            .unwrap_or(lo);
+        self.hist.clear();
+        self.hist.resize((hi - lo) as usize + 2, 0);
+        for &s in &self.seeds {
+            self.hist[(d[s as usize] - lo) as usize + 1] += 1;
+        }
+        for i in 1..self.hist.len() {
+            self.hist[i] += self.hist[i - 1];
+        }
+        self.by_depth.resize(self.seeds.len(), 0);
+        for &s in &self.seeds {
+            let slot = &mut self.hist[(d[s as usize] - lo) as usize];
+            self.by_depth[*slot as usize] = s;
+            *slot += 1;
+        }
+    }
+
     /// Hands at the extremities of depth-continuous surfaces, after the `found` ones.
     #[allow(clippy::too_many_arguments)]
     fn extremity_hands(
         &mut self,
         cfg: &DepthStepConfig,
-        (depth, raw): (&DepthImage, &DepthImage),
+        (depth, raw, light): (&DepthImage, &DepthImage, Option<Light<'_>>),
         rays: &PixelRays,
         max_hands: usize,
         mut found: u32,
@@ -303,6 +356,16 @@ impl DepthStep {
         let m = (cfg.edge_margin_px as usize).max(1);
         self.extremities
             .find(depth, rays, cfg.step_mm, m, cfg.max_area_mm2);
+        if std::env::var("DBGSEG").is_ok() {
+            eprintln!(
+                "ext seeds {:?}",
+                self.extremities
+                    .seeds
+                    .iter()
+                    .map(|&s| (s as usize % w, s as usize / w))
+                    .collect::<Vec<_>>()
+            );
+        }
         for i in 0..self.extremities.seeds.len() {
             if found as usize >= max_hands {
                 break;
@@ -310,6 +373,9 @@ impl DepthStep {
             let seed = self.extremities.seeds[i];
             if self.stamp[seed as usize] >= frame_first_stamp {
                 continue; // tried already, from a nearer seed
+            }
+            if light.is_some_and(|l| !l.lit(seed as usize % w, seed as usize / w)) {
+                continue; // a wrapped surface
             }
             let z = depth.data()[seed as usize] as f32;
             let sp = rays.point_mm(seed as usize % w, seed as usize / w, z);
@@ -340,6 +406,16 @@ impl DepthStep {
         for &p in &self.region {
             data[p as usize] = n as u8;
         }
+    }
+
+    /// Whether the region just grown has pixels enough to hold a disc `max_thickness_mm`
+    /// across at depth `far_mm` or nearer (its farthest). A disc of radius r pixels holds at
+    /// most π r² of them, and the 3-4 chamfer distance is at most 5.5 % over the Euclidean;
+    /// below that count the thickness need not be measured.
+    fn could_be_thick(&self, cfg: &DepthStepConfig, rays: &PixelRays, far_mm: f32) -> bool {
+        let r_px = (self.region.len() as f32 / std::f32::consts::PI).sqrt();
+        let diameter_px = 2.0 * (1.055 * r_px + 1.0) - 1.0;
+        diameter_px * rays.mm_per_px(far_mm) > cfg.max_thickness_mm
     }
 
     /// The region's thickness (see [`DepthStepConfig::max_thickness_mm`]), mm: the
@@ -429,11 +505,11 @@ impl DepthStep {
         let (sx, sy) = (seed as usize % w, seed as usize / w);
         // The extent test uses the pinhole without distortion: a bound, not a measurement,
         // and no table look-up per pixel (the table misses the cache at 640×480).
-        let (fx, fy, cx, cy) = rays
-            .intrinsics()
-            .map_or((1.0, 1.0, 0.0, 0.0), |k| (k.fx, k.fy, k.cx, k.cy));
+        let (ifx, ify, cx, cy) = rays.intrinsics().map_or((1.0, 1.0, 0.0, 0.0), |k| {
+            (1.0 / k.fx, 1.0 / k.fy, k.cx, k.cy)
+        });
         let pinhole =
-            |x: usize, y: usize, z: f32| [(x as f32 - cx) / fx * z, (y as f32 - cy) / fy * z];
+            |x: usize, y: usize, z: f32| [(x as f32 - cx) * ifx * z, (y as f32 - cy) * ify * z];
         let sp = pinhole(sx, sy, seed_z as f32);
         let far = seed_z as f32 + band_mm;
         let extent2 = cfg.extent_mm * cfg.extent_mm;
@@ -455,25 +531,26 @@ impl DepthStep {
             head += 1;
             let zp = d[p] as f32;
             area += zp * zp * mm_per_px2;
-            let (x, y) = (p % w, p / w);
+            // One division a pixel: its neighbours' coordinates follow from its own.
+            let y = p / w;
+            let x = p - y * w;
             let neighbours = [
-                (x > 0).then(|| p - 1),
-                (x + 1 < w).then(|| p + 1),
-                (y > 0).then(|| p - w),
-                (y + 1 < h).then(|| p + w),
+                (x > 0, p.wrapping_sub(1), x.wrapping_sub(1), y),
+                (x + 1 < w, p + 1, x + 1, y),
+                (y > 0, p.wrapping_sub(w), x, y.wrapping_sub(1)),
+                (y + 1 < h, p + w, x, y + 1),
             ];
-            for q in neighbours {
-                let Some(q) = q else {
+            for (inside, q, qx, qy) in neighbours {
+                if !inside {
                     edge += 1;
                     continue;
-                };
+                }
                 let sq = self.stamp[q];
                 if sq == stamp {
                     continue;
                 }
                 // The outermost rows and columns hold no filtered depth (the median's
                 // border): reaching them is reaching the edge.
-                let (qx, qy) = (q % w, q / w);
                 if qx < m || qy < m || qx + m >= w || qy + m >= h {
                     edge += 1;
                     continue;
@@ -513,6 +590,9 @@ impl DepthStep {
                 return Verdict::TooBigOrCut;
             }
         }
+        if std::env::var("DBGSEG").is_ok() {
+            eprintln!("grow seed ({},{}) ext {} region {} area {} band {band_mm} clean {clean} cut {cut} occ {occluded} edge {edge} inv {invalid} joins {joins} thick {}", seed as usize % w, seed as usize / w, extremity, self.region.len(), area, self.thickness_mm(depth, rays));
+        }
         let border = (clean + cut + occluded + edge).max(1) as f32;
         let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
         if area > cfg.max_area_mm2 || cut as f32 > max_cut * border {
@@ -523,8 +603,9 @@ impl DepthStep {
             || edge as f32 > max_edge * border
             || area < cfg.min_area_mm2
             || occluded as f32 > cfg.max_occluded * border
-            || invalid as f32 > max_invalid * border
-            || self.thickness_mm(depth, rays) > cfg.max_thickness_mm
+            || invalid as f32 > max_invalid * border && (cut as f32) < MIN_WRIST * border
+            || self.could_be_thick(cfg, rays, far)
+                && self.thickness_mm(depth, rays) > cfg.max_thickness_mm
         {
             return Verdict::No;
         }
