@@ -8,7 +8,7 @@
 //! 250 times darker than it is.
 //!
 //! Each blob's apparent reflectance (the median of A·r̂² over its pixels) is compared with
-//! the frame's: the 90th percentile of A·r̂² over a grid of one valid sample in 64 — real
+//! the frame's: the 90th percentile of A·r̂² over a grid of one valid sample in 144 — real
 //! surfaces at their true distance, unless nearly all the view has wrapped. A blob below
 //! `min_reflectivity` of it is not a hand. Skin reflects about 0.2–0.6 in the near infrared
 //! (darker to lighter skin; the simulator's `skin_albedo`), walls and clothing up to about
@@ -31,8 +31,11 @@ use crate::label::Component;
 /// The percentile of the frame's apparent reflectance a blob is compared with.
 const FRAME_PERCENTILE: f32 = 0.9;
 
-/// One sample in `GRID × GRID` enters the frame's reference.
-const GRID: usize = 8;
+/// One sample in `GRID × GRID` enters the frame's reference (533 at 320×240).
+const GRID: usize = 12;
+
+/// A blob's median is taken over one pixel in `BLOB_STEP × BLOB_STEP`.
+const BLOB_STEP: usize = 2;
 
 /// Samples below this part of the threshold are removed before segmentation.
 const REMOVE_PART: f32 = 0.25;
@@ -189,13 +192,20 @@ impl Reflectivity {
             return true;
         };
         let [x0, y0, x1, y1] = c.bbox.map(|v| v as usize);
-        self.values.clear();
-        for y in y0..=y1 {
-            let row = labels.row(y);
-            for x in x0..=x1 {
-                if row[x] == label {
-                    self.values.extend(apparent(amp, depth, rays, x, y));
+        // Every other row and column: a median of a quarter of the pixels is as good; a
+        // blob too thin to have any on that grid is taken whole.
+        for step in [BLOB_STEP, 1] {
+            self.values.clear();
+            for y in (y0..=y1).step_by(step) {
+                let row = labels.row(y);
+                for x in (x0..=x1).step_by(step) {
+                    if row[x] == label {
+                        self.values.extend(apparent(amp, depth, rays, x, y));
+                    }
                 }
+            }
+            if !self.values.is_empty() {
+                break;
             }
         }
         // A blob with no amplitude at all (every pixel dark) returned no light.

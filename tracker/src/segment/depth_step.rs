@@ -237,9 +237,8 @@ impl DepthStep {
                 }
                 let x0 = a as usize + ci * 16;
                 for (i, &z) in chunk.iter().enumerate() {
-                    let x = x0 + i;
-                    if z.wrapping_sub(1) < limit && light.is_none_or(|l| l.lit(x, y)) {
-                        self.seeds.push((y * w + x) as u32);
+                    if z.wrapping_sub(1) < limit {
+                        self.seeds.push((y * w + x0 + i) as u32);
                     }
                 }
             }
@@ -253,13 +252,13 @@ impl DepthStep {
             if found as usize >= max_hands {
                 break;
             }
-            // The nearest seed no region of this frame has visited (visits only accumulate
-            // within a frame, so the cursor never goes back).
-            while self
-                .by_depth
-                .get(next)
-                .is_some_and(|&s| self.stamp[s as usize] >= frame_first_stamp)
-            {
+            // The nearest seed no region of this frame has visited and that passes the
+            // amplitude test (visits only accumulate within a frame, so the cursor never
+            // goes back; the test is made only for seeds the cursor reaches).
+            while self.by_depth.get(next).is_some_and(|&s| {
+                self.stamp[s as usize] >= frame_first_stamp
+                    || light.is_some_and(|l| !l.lit(s as usize % w, s as usize / w))
+            }) {
                 next += 1;
             }
             let Some(&seed) = self.by_depth.get(next) else {
