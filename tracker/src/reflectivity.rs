@@ -149,12 +149,8 @@ impl Reflectivity {
         for (y, span) in spans.iter().enumerate() {
             let Some((a, b)) = *span else { continue };
             for x in a as usize..=b as usize {
-                let z = keyed.row(y)[x];
-                if z == 0 {
-                    continue;
-                }
-                let [px, py, pz] = rays.point_mm(x, y, z as f32);
-                if (amp[y * w + x] as f32) * (px * px + py * py + pz * pz) < level {
+                // No light at all (or no depth: already 0) is below any level.
+                if apparent(amp, keyed, rays, x, y).is_none_or(|v| v < level) {
                     keyed.row_mut(y)[x] = 0;
                 }
             }

@@ -355,16 +355,6 @@ impl DepthStep {
         let m = (cfg.edge_margin_px as usize).max(1);
         self.extremities
             .find(depth, rays, cfg.step_mm, m, cfg.max_area_mm2);
-        if std::env::var("DBGSEG").is_ok() {
-            eprintln!(
-                "ext seeds {:?}",
-                self.extremities
-                    .seeds
-                    .iter()
-                    .map(|&s| (s as usize % w, s as usize / w))
-                    .collect::<Vec<_>>()
-            );
-        }
         for i in 0..self.extremities.seeds.len() {
             if found as usize >= max_hands {
                 break;
@@ -588,9 +578,6 @@ impl DepthStep {
             if area > cfg.max_area_mm2 * 1.5 {
                 return Verdict::TooBigOrCut;
             }
-        }
-        if std::env::var("DBGSEG").is_ok() {
-            eprintln!("grow seed ({},{}) ext {} region {} area {} band {band_mm} clean {clean} cut {cut} occ {occluded} edge {edge} inv {invalid} joins {joins} thick {}", seed as usize % w, seed as usize / w, extremity, self.region.len(), area, self.thickness_mm(depth, rays));
         }
         let border = (clean + cut + occluded + edge).max(1) as f32;
         let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
