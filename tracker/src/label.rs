@@ -98,7 +98,11 @@ impl Labeller {
             let first = self.runs.len();
             let mut x = 0;
             while x < w {
-                // Skip background eight pixels at a time.
+                // Skip background 32, then eight pixels at a time (a mask is mostly 0).
+                if x + 32 <= w && row[x..x + 32] == [0u8; 32] {
+                    x += 32;
+                    continue;
+                }
                 if x + 8 <= w && row[x..x + 8] == [0u8; 8] {
                     x += 8;
                     continue;
