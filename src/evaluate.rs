@@ -9,6 +9,7 @@ use vts_sim::{Simulator, Truth};
 use vts_tracker::touch::ScreenMap;
 use vts_tracker::{Output, Tracker, TrackerConfig};
 
+use crate::bounds::Side;
 use crate::interact::InteractionScore;
 use crate::scenario::Scenario;
 use crate::score::{score, Metrics, ScoreConfig};
@@ -29,47 +30,6 @@ pub struct Check {
     pub pass: bool,
 }
 
-/// Whether an `[expect]` key bounds the interaction run (and needs `[interaction]`).
-pub fn is_interaction_key(key: &str) -> bool {
-    matches!(
-        key,
-        "phone_turn_deg_min"
-            | "box_drop_mm_min"
-            | "phone_angle_error_rms_deg_max"
-            | "box_error_rms_mm_max"
-    )
-}
-
-/// The value an `[expect]` key bounds; interaction keys read `interaction`.
-pub fn metric_for(key: &str, m: &Metrics, interaction: Option<&InteractionScore>) -> Option<f64> {
-    if is_interaction_key(key) {
-        let i = interaction?;
-        return Some(match key {
-            "phone_turn_deg_min" => i.tracked.phone_turn_deg as f64,
-            "box_drop_mm_min" => i.tracked.box_drop_m as f64 * 1000.0,
-            "phone_angle_error_rms_deg_max" => i.phone_angle_error_rms_deg as f64,
-            _ => i.box_position_error_rms_mm as f64,
-        });
-    }
-    match key {
-        "recall_min" => m.recall,
-        "precision_min" => m.precision,
-        "mota_min" => m.mota,
-        "idf1_min" => m.idf1,
-        "id_switches_max" => Some(m.id_switches as f64),
-        "tip_error_median_mm_max" => (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.median),
-        "tip_error_p95_mm_max" => (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.p95),
-        "touch_f1_min" => m.touch_f1,
-        "touch_downs_min" | "touch_downs_max" => Some(m.touch_downs as f64),
-        "false_touches_per_min_max" => Some(m.false_touches_per_min),
-        "touch_position_error_mm_max" => m.touch_position_error_mm,
-        "touch_latency_frames_max" => m.touch_latency_frames,
-        "jitter_px_max" => m.jitter_px,
-        "lag_frames_max" => m.lag_frames,
-        _ => None,
-    }
-}
-
 /// Checks `metrics` (and the interaction score, when the scenario has one) against the
 /// scenario's `[expect]` bounds.
 pub fn check(
@@ -80,21 +40,14 @@ pub fn check(
     sc.expect
         .bounds()
         .into_iter()
-        .map(|(key, bound, minimum)| {
-            let measured = metric_for(key, metrics, interaction);
-            let pass = measured.is_some_and(|v| {
-                if minimum {
-                    v >= bound - 1e-9
-                } else {
-                    v <= bound + 1e-9
-                }
-            });
+        .map(|(k, bound)| {
+            let measured = k.measured(metrics, interaction);
             Check {
-                key,
+                key: k.key,
                 bound,
-                minimum,
+                minimum: k.side == Side::Min,
                 measured,
-                pass,
+                pass: measured.is_some_and(|v| k.holds(bound, v)),
             }
         })
         .collect()

@@ -9,6 +9,7 @@
 //! [`run`](run::run). The `vts` binary is the command line over these.
 #![deny(missing_docs)]
 
+pub mod bounds;
 pub mod cloud;
 pub mod evaluate;
 pub mod generate;

@@ -601,6 +601,24 @@ fn run(
     if !r.checks.is_empty() {
         let ok = r.checks.iter().filter(|c| c.pass).count();
         println!("\n[expect]: {ok} of {} bounds met", r.checks.len());
+        for c in r.checks.iter().filter(|c| !c.pass) {
+            let (doc, unit) = vts::bounds::lookup(c.key).map_or(("", ""), |k| (k.doc, k.unit));
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            println!(
+                "  missed {}: {doc} {} {}{unit}, measured {}",
+                c.key,
+                if c.minimum { "≥" } else { "≤" },
+                c.bound,
+                c.measured
+                    .map_or("nothing (undefined in this run)".into(), |v| format!(
+                        "{v:.3}"
+                    )),
+            );
+        }
     }
     let names: Vec<String> = r
         .files

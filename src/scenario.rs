@@ -123,101 +123,7 @@ pub struct Scenario {
     pub interaction: Option<crate::interact::InteractionSpec>,
     /// The metrics this scenario must meet.
     #[serde(default)]
-    pub expect: Expect,
-}
-
-/// Bounds on a scenario's metrics (see `crate::score`); absent bounds are not checked.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Expect {
-    /// Least recall (matched / scored truth hands).
-    pub recall_min: Option<f64>,
-    /// Least precision (matched / measured hands: a false hand lowers it).
-    pub precision_min: Option<f64>,
-    /// Least MOTA.
-    pub mota_min: Option<f64>,
-    /// Least IDF1.
-    pub idf1_min: Option<f64>,
-    /// Most id switches.
-    pub id_switches_max: Option<f64>,
-    /// Largest median measured-fingertip error, mm.
-    pub tip_error_median_mm_max: Option<f64>,
-    /// Largest 95th-percentile measured-fingertip error, mm.
-    pub tip_error_p95_mm_max: Option<f64>,
-    /// Least touch-down F1.
-    pub touch_f1_min: Option<f64>,
-    /// Fewest tracker touch downs.
-    pub touch_downs_min: Option<f64>,
-    /// Most tracker touch downs.
-    pub touch_downs_max: Option<f64>,
-    /// Most unmatched touch downs per minute.
-    pub false_touches_per_min_max: Option<f64>,
-    /// Largest median touch-down position error on the plane, mm.
-    pub touch_position_error_mm_max: Option<f64>,
-    /// Largest mean touch-down latency, frames.
-    pub touch_latency_frames_max: Option<f64>,
-    /// Largest jitter while still, px.
-    pub jitter_px_max: Option<f64>,
-    /// Largest lag on fast motion, frames.
-    pub lag_frames_max: Option<f64>,
-    /// Least turn of the phone in the tracker-driven interaction run, degrees.
-    pub phone_turn_deg_min: Option<f64>,
-    /// Least drop of the box's centre in the tracker-driven run, mm (over 100: off the table).
-    pub box_drop_mm_min: Option<f64>,
-    /// Most RMS difference of the phone's angle, tracker- against truth-driven, degrees.
-    pub phone_angle_error_rms_deg_max: Option<f64>,
-    /// Most RMS distance between the two runs' box centres, mm.
-    pub box_error_rms_mm_max: Option<f64>,
-}
-
-impl Expect {
-    /// `(key, bound, is_minimum)` for every bound present, in a fixed order.
-    pub fn bounds(&self) -> Vec<(&'static str, f64, bool)> {
-        let all = [
-            ("recall_min", self.recall_min, true),
-            ("precision_min", self.precision_min, true),
-            ("mota_min", self.mota_min, true),
-            ("idf1_min", self.idf1_min, true),
-            ("id_switches_max", self.id_switches_max, false),
-            (
-                "tip_error_median_mm_max",
-                self.tip_error_median_mm_max,
-                false,
-            ),
-            ("tip_error_p95_mm_max", self.tip_error_p95_mm_max, false),
-            ("touch_f1_min", self.touch_f1_min, true),
-            ("touch_downs_min", self.touch_downs_min, true),
-            ("touch_downs_max", self.touch_downs_max, false),
-            (
-                "false_touches_per_min_max",
-                self.false_touches_per_min_max,
-                false,
-            ),
-            (
-                "touch_position_error_mm_max",
-                self.touch_position_error_mm_max,
-                false,
-            ),
-            (
-                "touch_latency_frames_max",
-                self.touch_latency_frames_max,
-                false,
-            ),
-            ("jitter_px_max", self.jitter_px_max, false),
-            ("lag_frames_max", self.lag_frames_max, false),
-            ("phone_turn_deg_min", self.phone_turn_deg_min, true),
-            ("box_drop_mm_min", self.box_drop_mm_min, true),
-            (
-                "phone_angle_error_rms_deg_max",
-                self.phone_angle_error_rms_deg_max,
-                false,
-            ),
-            ("box_error_rms_mm_max", self.box_error_rms_mm_max, false),
-        ];
-        all.into_iter()
-            .filter_map(|(k, v, min)| v.map(|v| (k, v, min)))
-            .collect()
-    }
+    pub expect: crate::bounds::Expect,
 }
 
 /// Only the `[tracker]` table, typed: parsed from the whole scenario text so that its errors
@@ -606,15 +512,18 @@ impl Scenario {
             if let Err(e) = spec.validate() {
                 return err("[interaction]", format!("[interaction]: {e}"));
             }
-        } else if let Some((key, _, _)) = self
+        } else if let Some((k, _)) = self
             .expect
             .bounds()
             .into_iter()
-            .find(|(k, _, _)| crate::evaluate::is_interaction_key(k))
+            .find(|(k, _)| k.interaction)
         {
             return err(
-                key,
-                format!("{key} bounds the interaction run; expected an [interaction] section"),
+                k.key,
+                format!(
+                    "{} bounds the interaction run; expected an [interaction] section",
+                    k.key
+                ),
             );
         }
         let mut gesture_index = 0;
@@ -693,14 +602,25 @@ impl Scenario {
                 return err(at, format!("[tracker]: {e}"));
             }
         }
-        for (key, v, _) in self.expect.bounds() {
+        if let Some((key, nearest)) = self.expect.unknown_key() {
+            return err(
+                key,
+                format!(
+                    "[expect] has no key `{key}` (did you mean `{nearest}`?); expected one of {}",
+                    crate::bounds::KEYS
+                        .iter()
+                        .map(|k| k.key)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+        }
+        for (k, v) in self.expect.bounds() {
+            let key = k.key;
             if !(v.is_finite() && v >= 0.0) {
                 return err(key, format!("{key} = {v}; expected a finite bound >= 0"));
             }
-            let fraction = key.ends_with("_min")
-                && !key.starts_with("touch_downs")
-                && !crate::evaluate::is_interaction_key(key);
-            if fraction && v > 1.0 {
+            if k.range == crate::bounds::Range::Fraction && v > 1.0 {
                 return err(key, format!("{key} = {v}; expected a fraction from 0 to 1"));
             }
         }
