@@ -312,6 +312,17 @@ fn live(
     let opened = live::open_or_wait(&spec, &options, &base, reconnect, &mut log)
         .with_context(|| format!("opening --source {spec}"))?;
     let cfg = opened.as_ref().map_or(base, |o| o.config);
+    let defaults = TrackerConfig::default().touch;
+    let from = if (cfg.touch.hover, cfg.touch.touch) == (defaults.hover, defaults.touch) {
+        vts::track::PlanesFrom::Defaults
+    } else {
+        vts::track::PlanesFrom::Source(format!("--source {spec}, --config {config}"))
+    };
+    let planes = vts::track::describe_planes(&cfg, &from);
+    match from {
+        vts::track::PlanesFrom::Defaults => log(&format!("warning: {planes}")),
+        _ => log(&planes),
+    }
     let gap = cfg.touch.hover.offset_mm - cfg.touch.touch.offset_mm;
     let mut outs = Vec::new();
     for o in outputs {
@@ -913,7 +924,9 @@ fn main() -> anyhow::Result<()> {
             config,
             quiet,
         } => {
-            let cfg = vts::track::config_for_recording(&recording, config.as_deref())?;
+            let (cfg, from) =
+                vts::track::config_and_planes_for_recording(&recording, config.as_deref())?;
+            say_planes(&recording, &cfg, &from);
             let writing = writing(force)?;
             let bar = progress_bar(quiet, &format!("tracking {}", recording.display()))?;
             let s =
@@ -973,7 +986,9 @@ fn main() -> anyhow::Result<()> {
             out,
             force,
         } => {
-            let cfg = vts::track::config_for_recording(&recording, config.as_deref())?;
+            let (cfg, from) =
+                vts::track::config_and_planes_for_recording(&recording, config.as_deref())?;
+            say_planes(&recording, &cfg, &from);
             let rec = vts_camera::recording::Recording::open(&recording)?;
             let m = rec.meta();
             let (truth, outputs) = evaluate::load_paired(&recording, &tracks)?;
@@ -1014,4 +1029,14 @@ fn main() -> anyhow::Result<()> {
         } => record(&source, &out, force, frames, quiet)?,
     }
     Ok(())
+}
+
+/// Says which touch planes a command tracks with: a line on stdout, or a warning on stderr
+/// when they are the defaults.
+fn say_planes(recording: &Path, cfg: &TrackerConfig, from: &vts::track::PlanesFrom) {
+    let line = vts::track::describe_planes(cfg, from);
+    match from {
+        vts::track::PlanesFrom::Defaults => eprintln!("warning: {}: {line}", recording.display()),
+        _ => println!("{line}"),
+    }
 }

@@ -98,25 +98,81 @@ pub fn config_for_scenario(base: &TrackerConfig, scenario: &Scenario) -> Tracker
     cfg
 }
 
+/// Where a tracking run's touch planes came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanesFrom {
+    /// The settings file (`--config`) set them.
+    Settings(PathBuf),
+    /// The recording's `scenario.toml`.
+    Scenario(PathBuf),
+    /// What a live run reads (its `--source` or `--config`, named here).
+    Source(String),
+    /// Neither: the tracker's defaults, which say nothing about this setup.
+    Defaults,
+}
+
+/// One line saying which touch planes `cfg` uses and where they came from; for the
+/// defaults, what to do about it.
+pub fn describe_planes(cfg: &TrackerConfig, from: &PlanesFrom) -> String {
+    let plane = |p: &Plane| {
+        let at = format!("{:.3} m", p.offset_mm / 1000.0);
+        if p.normal == [0.0, 0.0, 1.0] {
+            at
+        } else {
+            let [x, y, z] = p.normal;
+            format!("{at} along ({x:.3}, {y:.3}, {z:.3})")
+        }
+    };
+    let planes = format!(
+        "touch planes: hover at {}, touch at {}",
+        plane(&cfg.touch.hover),
+        plane(&cfg.touch.touch)
+    );
+    match from {
+        PlanesFrom::Settings(p) => format!("{planes} (from {})", p.display()),
+        PlanesFrom::Scenario(p) => format!("{planes} (from {})", p.display()),
+        PlanesFrom::Source(s) => format!("{planes} (from {s})"),
+        PlanesFrom::Defaults => format!(
+            "{planes}: the tracker's defaults (no scenario.toml and no settings file sets \
+             [touch] hover / touch); a hand touches only where it crosses them, so set the \
+             planes for this setup in a settings file (--config)"
+        ),
+    }
+}
+
 /// The settings `vts track` uses for `recording`: defaults, the recording's scenario
 /// planes, then the settings file.
 pub fn config_for_recording(
     recording: &Path,
     settings: Option<&Path>,
 ) -> Result<TrackerConfig, HarnessError> {
+    Ok(config_and_planes_for_recording(recording, settings)?.0)
+}
+
+/// [`config_for_recording`], and where its touch planes came from.
+pub fn config_and_planes_for_recording(
+    recording: &Path,
+    settings: Option<&Path>,
+) -> Result<(TrackerConfig, PlanesFrom), HarnessError> {
     let mut cfg = TrackerConfig::default();
+    let mut from = PlanesFrom::Defaults;
     let scenario_path = recording.join("scenario.toml");
     if scenario_path.is_file() {
         cfg = config_for_scenario(&cfg, &Scenario::load(&scenario_path)?);
+        from = PlanesFrom::Scenario(scenario_path);
     }
     if let Some(path) = settings {
         let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
             path: path.into(),
             source,
         })?;
+        let before = (cfg.touch.hover, cfg.touch.touch);
         cfg = apply_settings(&cfg, &text, &path.display().to_string())?;
+        if (cfg.touch.hover, cfg.touch.touch) != before {
+            from = PlanesFrom::Settings(path.into());
+        }
     }
-    Ok(cfg)
+    Ok((cfg, from))
 }
 
 /// What a tracking run did.

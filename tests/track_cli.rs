@@ -8,13 +8,19 @@ use vts::scenario::{Scenario, DEFAULT_SCENARIO};
 use vts::track::{apply_settings, config_for_recording, track_recording};
 use vts_tracker::TrackerConfig;
 
+/// The default scenario's first `seconds`, generated into `dir/rec`.
+fn short_recording(dir: &Path, seconds: f32) -> std::path::PathBuf {
+    let text = vts::scenario::cut_to(DEFAULT_SCENARIO, seconds, "default").expect("cut");
+    let sc = Scenario::parse(&text, "short").expect("scenario");
+    let rec = dir.join("rec");
+    generate(&sc, &text, &rec, 0, Default::default(), &mut |_, _| {}).expect("generate");
+    rec
+}
+
 #[test]
 fn a_recording_is_tracked_into_one_json_line_per_frame() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let text = vts::scenario::cut_to(DEFAULT_SCENARIO, 1.2, "default").expect("cut");
-    let sc = Scenario::parse(&text, "short").expect("scenario");
-    let rec = tmp.path().join("rec");
-    generate(&sc, &text, &rec, 0, Default::default(), &mut |_, _| {}).expect("generate");
+    let rec = short_recording(tmp.path(), 1.2);
     // The recording's own scenario gives the planes.
     let cfg = config_for_recording(&rec, None).expect("config");
     assert_eq!(cfg.touch.hover.offset_mm, 1050.0);
@@ -127,4 +133,53 @@ fn the_readme_settings_example_is_a_valid_settings_file() {
         TrackerConfig::default(),
         "the README shows the defaults"
     );
+}
+
+#[test]
+fn tracking_says_which_planes_it_uses_and_warns_on_the_defaults() {
+    use vts::track::{config_and_planes_for_recording, describe_planes, PlanesFrom};
+    let tmp = tempfile::tempdir().expect("tmp");
+    let rec = short_recording(tmp.path(), 0.3);
+
+    // The recording's scenario gives the planes, and the line says so.
+    let (cfg, from) = config_and_planes_for_recording(&rec, None).expect("config");
+    assert_eq!(from, PlanesFrom::Scenario(rec.join("scenario.toml")));
+    let line = describe_planes(&cfg, &from);
+    assert!(
+        line.contains("hover at 1.050 m, touch at 0.950 m"),
+        "{line}"
+    );
+    assert!(line.contains("scenario.toml"), "{line}");
+
+    // A settings file that moves the planes is named instead.
+    let settings = tmp.path().join("planes.toml");
+    std::fs::write(
+        &settings,
+        "[touch.hover]\nnormal = [0.0, 0.0, 1.0]\noffset_mm = 700.0\n\
+         [touch.touch]\nnormal = [0.0, 0.0, 1.0]\noffset_mm = 600.0\n",
+    )
+    .expect("write settings");
+    let (cfg, from) = config_and_planes_for_recording(&rec, Some(&settings)).expect("config");
+    assert_eq!(from, PlanesFrom::Settings(settings.clone()));
+    assert!(describe_planes(&cfg, &from).contains("hover at 0.700 m, touch at 0.600 m"));
+    // One that leaves them alone does not claim them.
+    std::fs::write(&settings, "[touch]\nhysteresis_mm = 8.0\n").expect("write settings");
+    let (_, from) = config_and_planes_for_recording(&rec, Some(&settings)).expect("config");
+    assert_eq!(from, PlanesFrom::Scenario(rec.join("scenario.toml")));
+
+    // Without a scenario and planes, `vts track` warns that the planes are the defaults.
+    std::fs::remove_file(rec.join("scenario.toml")).expect("remove our own scenario.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vts"))
+        .args(["track", "--quiet", "--out"])
+        .arg(tmp.path().join("t.jsonl"))
+        .arg(&rec)
+        .output()
+        .expect("run vts");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("the tracker's defaults"),
+        "{err}"
+    );
+    assert!(err.contains("--config"), "{err}");
 }
