@@ -13,6 +13,7 @@ pub mod bounds;
 pub mod cloud;
 pub mod evaluate;
 pub mod generate;
+pub mod import;
 pub mod interact;
 pub mod live;
 pub mod output;

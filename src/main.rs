@@ -21,6 +21,63 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// What `vts import` reads.
+#[derive(Subcommand)]
+enum ImportFrom {
+    /// A folder of 16-bit depth PNGs (ordered by the number in their names), with the
+    /// camera's intrinsics and depth unit.
+    Png {
+        /// The folder of depth PNGs.
+        dir: PathBuf,
+        /// The recording to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
+        /// Millimetres one count of the PNGs stands for (1 for mm, 0.125 for an SR305).
+        #[arg(long)]
+        unit_mm: f64,
+        /// A JSON file with fx, fy, cx, cy (pixels) and optionally distortion {k1, k2, p1,
+        /// p2, k3}, alone or under an "intrinsics" key; or give --fx --fy --cx --cy.
+        #[arg(long, conflicts_with_all = ["fx", "fy", "cx", "cy"], required_unless_present_all = ["fx", "fy", "cx", "cy"])]
+        intrinsics: Option<PathBuf>,
+        /// Focal length along x, pixels.
+        #[arg(long, requires_all = ["fy", "cx", "cy"])]
+        fx: Option<f32>,
+        /// Focal length along y, pixels.
+        #[arg(long, requires_all = ["fx", "cx", "cy"])]
+        fy: Option<f32>,
+        /// Principal point x, pixels.
+        #[arg(long, requires_all = ["fx", "fy", "cy"])]
+        cx: Option<f32>,
+        /// Principal point y, pixels.
+        #[arg(long, requires_all = ["fx", "fy", "cx"])]
+        cy: Option<f32>,
+        /// Frame rate, frames per second (frame i is stamped i / fps).
+        #[arg(long, default_value_t = 30.0)]
+        fps: f32,
+        /// What a sample measures: `z` (most depth images) or `radial` (distance along the ray).
+        #[arg(long, value_enum, default_value = "z")]
+        kind: KindArg,
+        /// A folder of amplitude (IR) PNGs named as the depth PNGs.
+        #[arg(long)]
+        amplitude: Option<PathBuf>,
+        /// A name for the camera, recorded in the sidecar.
+        #[arg(long, default_value = "imported")]
+        profile: String,
+    },
+}
+
+/// `--kind`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum KindArg {
+    /// The z coordinate.
+    Z,
+    /// The distance along the pixel's ray.
+    Radial,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// The main job: simulate a scenario, track it, score the tracker against the truth,
@@ -62,6 +119,11 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Make a recording from depth frames vts did not write (see docs/recording-format.md).
+    Import {
+        #[command(subcommand)]
+        from: ImportFrom,
     },
     /// Run the tracker over a recording and write one JSON line per frame.
     Track {
@@ -917,6 +979,7 @@ fn main() -> anyhow::Result<()> {
                 started.elapsed().as_secs_f64()
             );
         }
+        Command::Import { from } => import(from)?,
         Command::Track {
             recording,
             out,
@@ -1039,4 +1102,63 @@ fn say_planes(recording: &Path, cfg: &TrackerConfig, from: &vts::track::PlanesFr
         vts::track::PlanesFrom::Defaults => eprintln!("warning: {}: {line}", recording.display()),
         _ => println!("{line}"),
     }
+}
+
+fn import(from: ImportFrom) -> anyhow::Result<()> {
+    let ImportFrom::Png {
+        dir,
+        out,
+        force,
+        unit_mm,
+        intrinsics,
+        fx,
+        fy,
+        cx,
+        cy,
+        fps,
+        kind,
+        amplitude,
+        profile,
+    } = from;
+    let intrinsics = match (intrinsics, fx, fy, cx, cy) {
+        (Some(file), ..) => vts::import::IntrinsicsFrom::File(file),
+        (None, Some(fx), Some(fy), Some(cx), Some(cy)) => {
+            vts::import::IntrinsicsFrom::Given(vts_camera::Intrinsics {
+                fx,
+                fy,
+                cx,
+                cy,
+                distortion: Default::default(),
+            })
+        }
+        _ => anyhow::bail!("give --intrinsics FILE or all of --fx --fy --cx --cy"),
+    };
+    let folder = vts::import::PngFolder {
+        depth_dir: dir.clone(),
+        amplitude_dir: amplitude,
+        intrinsics,
+        unit_mm,
+        fps,
+        kind: match kind {
+            KindArg::Z => vts_camera::DepthKind::Z,
+            KindArg::Radial => vts_camera::DepthKind::Radial,
+        },
+        profile,
+    };
+    let r = vts::import::import_png_folder(&folder, &out, vts::output::Replace::forced(force))
+        .with_context(|| format!("importing {}", dir.display()))?;
+    println!(
+        "imported {} frames from {} into {}",
+        r.frames,
+        dir.display(),
+        r.path.display()
+    );
+    match r.median_depth_m {
+        Some(m) => println!(
+            "the first frame's median depth is {m:.3} m with --unit-mm {unit_mm}: if the scene \
+             was not about that far from the camera, the unit is wrong"
+        ),
+        None => eprintln!("warning: the first frame has no valid sample"),
+    }
+    Ok(())
 }
