@@ -773,7 +773,7 @@ fn regress(dir: &Path, config: &str, only: Option<&str>) -> anyhow::Result<()> {
             println!(
                 "| {} | {} | {} {} | {} | {} |",
                 r.name,
-                c.key.trim_end_matches("_min").trim_end_matches("_max"),
+                vts::bounds::lookup(c.key).map_or(c.key, |k| k.metric()),
                 if c.minimum { "≥" } else { "≤" },
                 c.bound,
                 fmt(c.measured),

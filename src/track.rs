@@ -129,8 +129,9 @@ pub fn describe_planes(cfg: &TrackerConfig, from: &PlanesFrom) -> String {
         plane(&cfg.touch.touch)
     );
     match from {
-        PlanesFrom::Settings(p) => format!("{planes} (from {})", p.display()),
-        PlanesFrom::Scenario(p) => format!("{planes} (from {})", p.display()),
+        PlanesFrom::Settings(p) | PlanesFrom::Scenario(p) => {
+            format!("{planes} (from {})", p.display())
+        }
         PlanesFrom::Source(s) => format!("{planes} (from {s})"),
         PlanesFrom::Defaults => format!(
             "{planes}: the tracker's defaults (no scenario.toml and no settings file sets \
@@ -157,6 +158,7 @@ pub fn config_and_planes_for_recording(
     let mut cfg = TrackerConfig::default();
     let mut from = PlanesFrom::Defaults;
     let scenario_path = recording.join("scenario.toml");
+    let planes = |c: &TrackerConfig| (c.touch.hover, c.touch.touch);
     if scenario_path.is_file() {
         cfg = config_for_scenario(&cfg, &Scenario::load(&scenario_path)?);
         from = PlanesFrom::Scenario(scenario_path);
@@ -166,9 +168,9 @@ pub fn config_and_planes_for_recording(
             path: path.into(),
             source,
         })?;
-        let before = (cfg.touch.hover, cfg.touch.touch);
+        let before = planes(&cfg);
         cfg = apply_settings(&cfg, &text, &path.display().to_string())?;
-        if (cfg.touch.hover, cfg.touch.touch) != before {
+        if planes(&cfg) != before {
             from = PlanesFrom::Settings(path.into());
         }
     }
