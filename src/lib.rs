@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 
 pub mod bounds;
+pub mod calibrate;
 pub mod cloud;
 pub mod evaluate;
 pub mod generate;
@@ -87,6 +88,12 @@ pub enum HarnessError {
         /// The folder that is absent.
         path: PathBuf,
         /// Why it is needed and how to provide it.
+        message: String,
+    },
+    /// A calibration found no surface that fits well enough; nothing was written.
+    #[error("calibration refused: {message}")]
+    Calibration {
+        /// What was found and what was expected.
         message: String,
     },
     /// The command was stopped (Ctrl-C) before its output was whole; nothing was written.

@@ -258,6 +258,35 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Touch planes for a real setup from a capture of the empty surface (a wall, a display,
+    /// a table top): a robust plane fit, the planes in front of it, as a settings file.
+    Calibrate {
+        #[command(flatten)]
+        source: SourceArgs,
+        /// Frames to capture (their per-pixel median is the surface).
+        #[arg(long, default_value_t = vts::calibrate::CalibrateOptions::default().frames)]
+        frames: usize,
+        /// The settings file to write (for `--config` of `vts track` and `vts live`).
+        #[arg(long, default_value = "planes.toml")]
+        out: PathBuf,
+        /// Replace `--out` even when vts did not write what is there.
+        #[arg(long)]
+        force: bool,
+        /// The touch plane's distance in front of the surface, mm (a finger resting on it
+        /// measures about 15 mm in front).
+        #[arg(long, default_value_t = vts::calibrate::CalibrateOptions::default().touch_mm)]
+        touch_mm: f32,
+        /// The hover plane's distance in front of the surface, mm.
+        #[arg(long, default_value_t = vts::calibrate::CalibrateOptions::default().hover_mm)]
+        hover_mm: f32,
+        /// Largest distance of a point from the surface to count as on it, mm.
+        #[arg(long, default_value_t = vts::calibrate::CalibrateOptions::default().inlier_mm)]
+        inlier_mm: f32,
+        /// The part of the image the surface fills: `X,Y,WIDTH,HEIGHT` pixels (all of it
+        /// when omitted).
+        #[arg(long, value_parser = parse_roi)]
+        roi: Option<[u32; 4]>,
+    },
     /// Run the library under two tracker configurations and print them side by side.
     Compare {
         /// The library's folder.
@@ -706,6 +735,17 @@ fn run(
     if let Some(note) = r.note {
         println!("{note}");
     }
+    let missed = r.checks.iter().filter(|c| !c.pass).count();
+    if missed > 0 {
+        // Everything is written; the exit status tells a script the scenario failed.
+        anyhow::bail!(
+            "`{}` missed {missed} of the {} bounds of its [expect] (listed above); its results \
+             are in {}",
+            sc.name,
+            r.checks.len(),
+            out.display()
+        );
+    }
     Ok(())
 }
 
@@ -1090,6 +1130,25 @@ fn main() -> anyhow::Result<()> {
             frames,
             quiet,
         } => record(&source, &out, force, frames, quiet)?,
+        Command::Calibrate {
+            source,
+            frames,
+            out,
+            force,
+            touch_mm,
+            hover_mm,
+            inlier_mm,
+            roi,
+        } => {
+            let opts = vts::calibrate::CalibrateOptions {
+                frames,
+                touch_mm,
+                hover_mm,
+                inlier_mm,
+                roi,
+            };
+            calibrate(&source, &opts, &out, force)?
+        }
     }
     Ok(())
 }
@@ -1161,4 +1220,52 @@ fn import(from: ImportFrom) -> anyhow::Result<()> {
         None => eprintln!("warning: the first frame has no valid sample"),
     }
     Ok(())
+}
+
+fn calibrate(
+    source: &SourceArgs,
+    opts: &vts::calibrate::CalibrateOptions,
+    out: &Path,
+    force: bool,
+) -> anyhow::Result<()> {
+    let (spec, options) = source.parse()?;
+    let replace = vts::output::Replace::forced(force);
+    // Before a camera is opened: a refused --out should not wait for one.
+    vts_camera::output::check_file_target(out, replace, vts::calibrate::is_calibration)?;
+    let opened = vts::live::source::open(&spec, &options, &TrackerConfig::default())
+        .with_context(|| format!("opening --source {spec}"))?;
+    let mut src = opened.source;
+    let c = vts::calibrate::calibrate(src.as_mut(), opts)
+        .with_context(|| format!("calibrating from --source {spec}"))?;
+    vts::calibrate::write_settings(out, &c, &format!("--source {spec}"), replace)?;
+    let [x, y, z] = c.surface.normal;
+    println!(
+        "surface: normal ({x:.3}, {y:.3}, {z:.3}) facing the camera, {:.1} mm from it along \
+         the normal, tilted {:.1}°; {} of {} points on it, RMS {:.2} mm over {} frames",
+        -c.surface.offset_mm, c.tilt_deg, c.inliers, c.points, c.rms_mm, c.frames
+    );
+    println!(
+        "touch plane {:.1} mm and hover plane {:.1} mm in front of it, samples within {:.1} mm \
+         of it ignored; wrote {} (use it as --config)",
+        opts.touch_mm,
+        opts.hover_mm,
+        c.clearance_mm,
+        out.display()
+    );
+    Ok(())
+}
+
+/// `--roi X,Y,WIDTH,HEIGHT`.
+fn parse_roi(s: &str) -> Result<[u32; 4], String> {
+    let v: Vec<u32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("{s:?}: {e}; expected X,Y,WIDTH,HEIGHT in pixels"))?;
+    match v[..] {
+        [x, y, w, h] if w > 0 && h > 0 => Ok([x, y, w, h]),
+        _ => Err(format!(
+            "{s:?}: expected X,Y,WIDTH,HEIGHT in pixels, width and height > 0"
+        )),
+    }
 }

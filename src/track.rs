@@ -115,7 +115,7 @@ pub enum PlanesFrom {
 /// defaults, what to do about it.
 pub fn describe_planes(cfg: &TrackerConfig, from: &PlanesFrom) -> String {
     let plane = |p: &Plane| {
-        let at = format!("{:.3} m", p.offset_mm / 1000.0);
+        let at = format!("{:.3} m", p.offset_mm.abs() / 1000.0);
         if p.normal == [0.0, 0.0, 1.0] {
             at
         } else {
@@ -123,8 +123,13 @@ pub fn describe_planes(cfg: &TrackerConfig, from: &PlanesFrom) -> String {
             format!("{at} along ({x:.3}, {y:.3}, {z:.3})")
         }
     };
+    let facing = if cfg.touch.touch.faces_camera() {
+        " facing the camera (a touch surface: the hand comes from the camera's side)"
+    } else {
+        ""
+    };
     let planes = format!(
-        "touch planes: hover at {}, touch at {}",
+        "touch planes{facing}: hover at {}, touch at {}",
         plane(&cfg.touch.hover),
         plane(&cfg.touch.touch)
     );

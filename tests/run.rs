@@ -81,3 +81,29 @@ fn the_main_job_writes_the_recording_tracks_metrics_plots_and_gif() {
         .collect();
     assert_eq!(names, ["run"], "no staging folder left behind");
 }
+
+#[test]
+fn a_missed_bound_fails_the_command_after_writing_everything() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let text = vts::scenario::cut_to(DEFAULT_SCENARIO, 1.0, "default").expect("cut");
+    let mut table: toml::Table = toml::from_str(&text).expect("toml");
+    // No tracker places a fingertip within a micrometre.
+    table["expect"]["tip_error_median_mm_max"] = toml::Value::Float(0.001);
+    let scenario = tmp.path().join("strict.toml");
+    std::fs::write(&scenario, toml::to_string(&table).expect("toml")).expect("write");
+    let out = tmp.path().join("run");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vts"))
+        .arg("run")
+        .arg(&scenario)
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("run vts");
+    let said = String::from_utf8_lossy(&o.stdout);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{said}\n{err}");
+    assert!(said.contains("missed tip_error_median_mm_max"), "{said}");
+    assert!(err.contains("bounds of its [expect]"), "{err}");
+    assert!(out.join("metrics.json").is_file() && out.join("tracks.jsonl").is_file());
+}

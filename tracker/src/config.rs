@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::filter::{FilterConfig, KalmanConfig, ProcessNoise};
 use crate::keying::Roi;
 use crate::median::MedianSize;
-use crate::segment::{DepthStepConfig, SegmentMethod, XDepthConfig};
+use crate::segment::{DepthStepConfig, SegmentMethod, SurfaceBandConfig, XDepthConfig};
 use crate::touch::TouchConfig;
 use crate::TrackerError;
 
@@ -24,7 +24,8 @@ pub const REACH_MM: f32 = 800.0;
 pub struct KeyConfig {
     /// Nearest kept depth, mm; `None`: everything nearer than the far limit.
     pub near_mm: Option<f32>,
-    /// Farthest kept depth, mm; `None`: [`REACH_MM`] behind the hover plane.
+    /// Farthest kept depth, mm; `None`: [`REACH_MM`] behind the hover plane (no limit for
+    /// planes facing the camera).
     pub far_mm: Option<f32>,
     /// Region of interest in the image; `None`: the whole image.
     pub roi: Option<Roi>,
@@ -71,6 +72,8 @@ pub struct TrackerConfig {
     pub x_depth: XDepthConfig,
     /// The depth-step method's settings.
     pub depth_step: DepthStepConfig,
+    /// The surface band's settings.
+    pub surface_band: SurfaceBandConfig,
     /// Smallest component the labeller passes on, pixels.
     pub min_area_px: u32,
     /// The fingertip is the mean of the hand's pixels within this of its nearest point to
@@ -98,6 +101,7 @@ impl Default for TrackerConfig {
             segmentation: SegmentMethod::DepthStep,
             x_depth: XDepthConfig::default(),
             depth_step: DepthStepConfig::default(),
+            surface_band: SurfaceBandConfig::default(),
             min_area_px: 20,
             tip_band_mm: 15.0,
             min_reflectivity: 0.1,
@@ -150,13 +154,70 @@ impl TrackerConfig {
         }
     }
 
-    /// The key's depth window, mm, with the defaults resolved.
+    /// The key's depth window, mm, with the defaults resolved: by default it reaches
+    /// [`REACH_MM`] behind the hover plane, or, for planes facing the camera (a touch
+    /// surface), as far as the sensor measures (the surface band limits each pixel).
     pub fn key_window_mm(&self) -> (f32, f32) {
-        let far = self
-            .key
-            .far_mm
-            .unwrap_or(self.touch.hover.offset_mm + REACH_MM);
+        let hover = &self.touch.hover;
+        let default_far = if hover.faces_camera() {
+            32_767.0
+        } else {
+            hover.offset_mm + REACH_MM
+        };
+        let far = self.key.far_mm.unwrap_or(default_far);
         (self.key.near_mm.unwrap_or(1.0), far)
+    }
+
+    /// The planes face the same way, the hand meets the hover plane first, and planes
+    /// facing the camera (a touch surface) use the surface band.
+    fn validate_planes(&self) -> Result<(), TrackerError> {
+        let t = &self.touch;
+        let (axis_hover, axis_touch) = (t.hover.axis_mm(), t.touch.axis_mm());
+        if t.hover.faces_camera() != t.touch.faces_camera() {
+            return Err(TrackerError::Config {
+                key: "touch.touch",
+                value: format!(
+                    "normal {:?} (hover plane: {:?})",
+                    t.touch.normal, t.hover.normal
+                ),
+                expected: "both planes' normals facing the same way (both away from the camera, \
+                     or both toward it)",
+            });
+        }
+        // The touch plane lies beyond the hover plane, seen from the hand's side.
+        if t.hover.signed_distance([0.0, 0.0, axis_touch]) >= 0.0 {
+            return Err(TrackerError::Config {
+                key: "touch.touch",
+                value: format!(
+                    "{axis_touch} mm along the optical axis (hover plane: {axis_hover} mm)"
+                ),
+                expected: if t.touch.faces_camera() {
+                    "for planes facing the camera, a touch plane farther from the camera than \
+                     the hover plane (the hand comes from the camera's side)"
+                } else {
+                    "a touch plane nearer the camera than the hover plane"
+                },
+            });
+        }
+        if t.touch.faces_camera() && self.segmentation != SegmentMethod::SurfaceBand {
+            return Err(TrackerError::Config {
+                key: "segmentation",
+                value: format!("{:?} with planes facing the camera", self.segmentation),
+                expected: "\"surface_band\": the other methods look for a hand nearer the camera \
+                     than the body, but here the hand comes from the camera's side",
+            });
+        }
+        let b = &self.surface_band;
+        positive("surface_band.above_mm", b.above_mm)?;
+        positive("surface_band.max_area_mm2", b.max_area_mm2)?;
+        if !(0.0..=MAX_SETTING).contains(&b.below_mm) {
+            return Err(TrackerError::Config {
+                key: "surface_band.below_mm",
+                value: b.below_mm.to_string(),
+                expected: "0 to 1e6 mm",
+            });
+        }
+        Ok(())
     }
 
     /// Checks every value; the error names the key.
@@ -239,18 +300,8 @@ impl TrackerConfig {
                 expected: "1 to 30 frames",
             });
         }
+        self.validate_planes()?;
         let t = &self.touch;
-        let axis_hover = t.hover.offset_mm / t.hover.normal[2];
-        let axis_touch = t.touch.offset_mm / t.touch.normal[2];
-        if axis_touch >= axis_hover {
-            return Err(TrackerError::Config {
-                key: "touch.touch",
-                value: format!(
-                    "{axis_touch} mm along the optical axis (hover plane: {axis_hover} mm)"
-                ),
-                expected: "a touch plane nearer the camera than the hover plane",
-            });
-        }
         if !(t.hysteresis_mm >= 0.0 && t.hysteresis_mm <= MAX_SETTING) {
             return Err(TrackerError::Config {
                 key: "touch.hysteresis_mm",

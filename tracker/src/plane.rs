@@ -1,8 +1,11 @@
-//! A virtual plane in the air, `n·p = d`, in the camera frame (mm).
+//! A touch or hover plane, `n·p = d`, in the camera frame (mm).
 //!
-//! `n` is the unit normal pointing away from the camera (toward the user). The signed
-//! distance `n·p − d` is positive on the user's side and negative once a fingertip has
-//! pushed through — the same convention as the simulator's ground truth.
+//! `n` is the unit normal pointing toward the side the hand comes from: away from the
+//! camera for planes in the air before a camera that faces the user (the paper's setup; the
+//! simulator's ground truth uses the same convention), toward the camera for planes in
+//! front of a surface the camera looks at (a wall, a display, a table top; see
+//! `vts calibrate`). The signed distance `n·p − d` is positive on the hand's side and
+//! negative once a fingertip has pushed through.
 
 use serde::{Deserialize, Serialize};
 
@@ -12,9 +15,10 @@ use crate::TrackerError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plane {
-    /// Unit normal, pointing away from the camera.
+    /// Unit normal, pointing toward the side the hand comes from.
     pub normal: [f32; 3],
-    /// Offset, mm (the distance from the camera for a plane perpendicular to the axis).
+    /// Offset, mm (± the distance from the camera for a plane perpendicular to the axis:
+    /// negative when the normal faces the camera).
     pub offset_mm: f32,
 }
 
@@ -34,21 +38,35 @@ impl Plane {
         n[0] * p[0] + n[1] * p[1] + n[2] * p[2] - self.offset_mm
     }
 
-    /// Checks that the plane faces away from the camera in front of it; `key` names it.
+    /// Whether the normal faces the camera (a touch surface the camera looks at, the hand
+    /// coming from the camera's side).
+    pub fn faces_camera(&self) -> bool {
+        self.normal[2] < 0.0
+    }
+
+    /// Where the optical axis meets the plane, mm from the camera.
+    pub fn axis_mm(&self) -> f32 {
+        self.offset_mm / self.normal[2]
+    }
+
+    /// Checks that the plane is in front of the camera and not edge-on to it; `key` names
+    /// it.
     pub fn validate(&self, key: &'static str) -> Result<(), TrackerError> {
         let n = self.normal;
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let axis = self.axis_mm();
         if !(len.is_finite()
             && (len - 1.0).abs() < 1e-3
-            && n[2] > 0.1
-            && self.offset_mm > 0.0
-            && self.offset_mm <= 1e6)
+            && n[2].abs() > 0.1
+            && axis > 0.0
+            && axis <= 1e6)
         {
             return Err(TrackerError::Config {
                 key,
                 value: format!("normal {:?}, offset {} mm", n, self.offset_mm),
-                expected:
-                    "a unit normal facing away from the camera (z > 0.1) and an offset of 0 to 1e6 mm",
+                expected: "a unit normal with |z| > 0.1 (facing away from the camera, or toward \
+                     it for a surface the camera looks at) and the plane 0 to 1e6 mm in front \
+                     of the camera",
             });
         }
         Ok(())
@@ -90,11 +108,20 @@ impl Plane {
         })
     }
 
-    /// This plane moved `mm` toward the camera (a touch plane in front of a fitted wall).
+    /// This plane moved `mm` toward the camera along its normal.
     pub fn shifted_toward_camera(&self, mm: f32) -> Self {
+        let toward = if self.faces_camera() { mm } else { -mm };
         Self {
             normal: self.normal,
-            offset_mm: self.offset_mm - mm,
+            offset_mm: self.offset_mm + toward,
+        }
+    }
+
+    /// The same plane with its normal reversed (the hand's side swapped).
+    pub fn flipped(&self) -> Self {
+        Self {
+            normal: self.normal.map(|c| -c),
+            offset_mm: -self.offset_mm,
         }
     }
 }

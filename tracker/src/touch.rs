@@ -9,9 +9,11 @@
 //! so a click lands where the finger pointed before the push moved it.
 //!
 //! Screen mapping: the pointer's 3D point is projected onto the touch plane and expressed in
-//! the user's axes (the user faces the camera: their right is the camera's −x, down is the
-//! camera's +y), in mm from the screen centre (where the optical axis meets the plane, plus
-//! `centre_mm`), and normalised by the screen's size.
+//! the user's axes, in mm from the screen centre (where the optical axis meets the plane,
+//! plus `centre_mm`), and normalised by the screen's size. With planes facing away from the
+//! camera the user faces the camera: their right is the camera's −x, down is its +y. With
+//! planes facing the camera (a surface the camera looks at) the user looks the camera's way
+//! and the screen's axes are the image's: right is +x, down is +y.
 
 use serde::{Deserialize, Serialize};
 
@@ -59,7 +61,7 @@ impl Default for ScreenConfig {
 pub struct TouchConfig {
     /// The hover plane (the first the hand meets).
     pub hover: Plane,
-    /// The touch plane (nearer the camera).
+    /// The touch plane (beyond the hover plane, seen from the hand).
     pub touch: Plane,
     /// Half-width of the hysteresis band on each plane, mm.
     pub hysteresis_mm: f32,
@@ -119,7 +121,8 @@ impl ScreenMap {
         let plane = cfg.touch;
         let n = plane.normal;
         let t = plane.offset_mm / n[2];
-        let right = unit(reject([-1.0, 0.0, 0.0], n));
+        let right_x = if plane.faces_camera() { 1.0 } else { -1.0 };
+        let right = unit(reject([right_x, 0.0, 0.0], n));
         let down0 = reject([0.0, 1.0, 0.0], n);
         let down = unit(reject(down0, right));
         let c = cfg.screen.centre_mm;

@@ -20,7 +20,7 @@ use crate::label::Labeller;
 use crate::median::Median;
 use crate::moments::{measure, Blob};
 use crate::reflectivity::Reflectivity;
-use crate::segment::{DepthStep, SegmentMethod, SegmentStats, XDepth};
+use crate::segment::{DepthStep, SegmentMethod, SegmentStats, SurfaceBand, XDepth};
 use crate::touch::{ScreenMap, TouchState, TouchTracker};
 use crate::TrackerError;
 
@@ -136,6 +136,8 @@ pub struct Scratch {
     pub x_depth: XDepth,
     /// The depth-step segmenter's scratch.
     pub depth_step: DepthStep,
+    /// Surface band scratch.
+    pub surface_band: SurfaceBand,
     /// The labeller's scratch.
     pub labeller: Labeller,
     decoder: Decoder,
@@ -286,6 +288,14 @@ impl Tracker {
                 self.cfg.max_hands,
                 &mut s.mask,
             )?,
+            SegmentMethod::SurfaceBand => s.surface_band.segment(
+                &self.cfg.surface_band,
+                &self.cfg.touch.touch,
+                &s.filtered,
+                &s.key,
+                &self.rays,
+                &mut s.mask,
+            )?,
         };
         s.labeller.label(&s.mask);
         let comps = s.labeller.components();
@@ -312,6 +322,11 @@ impl Tracker {
                 &self.cfg.touch.touch,
                 self.cfg.tip_band_mm,
             );
+            if self.cfg.segmentation == SegmentMethod::SurfaceBand
+                && !self.cfg.surface_band.could_be_a_hand(b.area_mm2)
+            {
+                continue;
+            }
             s.blobs.push(b);
         }
         // Keep the largest `max_hands`, then order them left to right for stable output.

@@ -1,22 +1,26 @@
 //! Segmentation: which keyed pixels belong to a hand.
 //!
-//! Two methods, chosen by [`SegmentMethod`]:
+//! Three methods, chosen by [`SegmentMethod`]:
 //! - [`x_depth`]: the paper's. Per image column the nearest depth (its "x-depth" top view);
 //!   the body is the median of those; a pixel is hand when it is `hand_margin_mm` nearer
 //!   than the body. It needs the hand well in front of the body.
 //! - [`depth_step`] (the default): hands are compact regions, bounded by depth steps, that
 //!   grow from the nearest points; it finds a hand only slightly in front of the body.
+//! - [`surface_band`]: for a touch surface the camera looks at (a wall, a display, a table
+//!   top), the samples in a band just in front of the touch plane.
 //!
 //! Both write a mask (`0` = not hand, non-zero = hand) for the labeller.
 
 pub mod arm;
 pub mod depth_step;
 pub mod extremity;
+pub mod surface_band;
 pub mod x_depth;
 
 use serde::{Deserialize, Serialize};
 
 pub use depth_step::{DepthStep, DepthStepConfig};
+pub use surface_band::{SurfaceBand, SurfaceBandConfig};
 pub use x_depth::{XDepth, XDepthConfig};
 
 /// Which segmentation runs.
@@ -28,6 +32,9 @@ pub enum SegmentMethod {
     DepthStep,
     /// The paper's x-depth threshold.
     XDepth,
+    /// The band in front of a touch surface the camera looks at (required when the touch
+    /// planes face the camera).
+    SurfaceBand,
 }
 
 /// What a segmentation found besides the mask.
