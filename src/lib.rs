@@ -90,6 +90,16 @@ pub enum HarnessError {
         /// Why it is needed and how to provide it.
         message: String,
     },
+    /// A ROS 2 bag holds something an import cannot take; nothing was written.
+    #[error("{path}: {at}: {message}")]
+    Bag {
+        /// The bag.
+        path: PathBuf,
+        /// Where in it (`message 12 on /camera/depth/image_raw`, `--topic T`).
+        at: String,
+        /// The field, its value and what was expected.
+        message: String,
+    },
     /// A calibration found no surface that fits well enough; nothing was written.
     #[error("calibration refused: {message}")]
     Calibration {

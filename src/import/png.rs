@@ -1,5 +1,5 @@
 //! `vts import png`: a folder of 16-bit depth PNGs, with the camera's intrinsics and depth
-//! unit, made into a recording (`docs/recording-format.md`) that `vts track` reads.
+//! unit, made into a recording.
 //!
 //! The frames are the folder's `*.png` in the order of the first number in their names
 //! (`frame_9` before `frame_10`), stamped `i / fps`. Amplitude (IR) images, when given, are
@@ -10,20 +10,10 @@
 use std::path::{Path, PathBuf};
 
 use vts_camera::import::{import_png, png_files, PngFrame, PngImport};
-use vts_camera::Intrinsics;
 
+use super::{median_depth_m, read_intrinsics, Imported, IntrinsicsFrom};
 use crate::output::Replace;
 use crate::HarnessError;
-
-/// Where the intrinsics come from.
-#[derive(Debug, Clone, PartialEq)]
-pub enum IntrinsicsFrom {
-    /// A JSON file holding the sidecar's `intrinsics` object (`fx`, `fy`, `cx`, `cy`,
-    /// optional `distortion`), alone or as the `intrinsics` key of a larger object.
-    File(PathBuf),
-    /// Given directly.
-    Given(Intrinsics),
-}
 
 /// One `vts import png` run.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,28 +32,6 @@ pub struct PngFolder {
     pub kind: vts_camera::DepthKind,
     /// A name for the camera (the sidecar's `profile`).
     pub profile: String,
-}
-
-/// Reads intrinsics from a JSON file: the object itself or its `intrinsics` key.
-pub fn read_intrinsics(path: &Path) -> Result<Intrinsics, HarnessError> {
-    let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
-        path: path.into(),
-        source,
-    })?;
-    let bad = |message: String| HarnessError::Usage {
-        what: "--intrinsics",
-        value: path.display().to_string(),
-        message,
-    };
-    let value: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
-    let object = value.get("intrinsics").unwrap_or(&value);
-    serde_json::from_value(object.clone()).map_err(|e| {
-        bad(format!(
-            "{e}; expected an object with fx, fy, cx, cy (pixels) and optionally distortion \
-             {{k1, k2, p1, p2, k3}}, alone or under an \"intrinsics\" key"
-        ))
-    })
 }
 
 /// The frames of `f`: each depth PNG with its amplitude PNG when there is a folder of them.
@@ -101,36 +69,6 @@ fn frames(f: &PngFolder) -> Result<Vec<PngFrame>, HarnessError> {
             })
         })
         .collect()
-}
-
-/// What an import wrote.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Imported {
-    /// The recording.
-    pub path: PathBuf,
-    /// Its frames.
-    pub frames: usize,
-    /// The median valid depth of its first frame, m (`None`: nothing valid): where the
-    /// unit puts the scene, for the user to check (a unit 8× off can still be plausible).
-    pub median_depth_m: Option<f64>,
-}
-
-/// The median valid sample of frame 0 of the recording at `path`, m.
-fn median_depth_m(path: &Path) -> Result<Option<f64>, HarnessError> {
-    let rec = vts_camera::recording::Recording::open(path)?;
-    let frame = rec.frame(0)?;
-    let mut valid: Vec<u16> = match frame.samples() {
-        vts_camera::DepthSamples::Unit16(v) => v.iter().copied().filter(|&s| s != 0).collect(),
-        vts_camera::DepthSamples::Codes8(v) => {
-            v.iter().map(|&c| c as u16).filter(|&s| s != 0).collect()
-        }
-    };
-    if valid.is_empty() {
-        return Ok(None);
-    }
-    let k = valid.len() / 2;
-    let (_, m, _) = valid.select_nth_unstable(k);
-    Ok(frame.encoding().decode(*m).map(f64::from))
 }
 
 /// Imports `f` into a recording at `out`.
