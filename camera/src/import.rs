@@ -103,78 +103,142 @@ pub fn read_png_frame(
     Ok(out)
 }
 
+/// Checks the frame list and the unit's encoding before any file is read.
+fn check_spec(frames: &[PngFrame], spec: &PngImport) -> Result<(), CameraError> {
+    if frames.is_empty() {
+        return Err(CameraError::Invalid {
+            what: "import",
+            message: "no PNG frames given; expected at least one 16-bit depth PNG".into(),
+        });
+    }
+    DepthEncoding::Unit16 {
+        unit_m: spec.unit_m,
+    }
+    .validate()
+}
+
+/// Reads frame `i` of `frames` (at `size` when given), stamped `i / fps`.
+fn read_nth(
+    frames: &[PngFrame],
+    i: usize,
+    spec: &PngImport,
+    size: Option<(u32, u32)>,
+) -> Result<DepthFrame, CameraError> {
+    let mut d = read_png_frame(&frames[i], spec, size)?;
+    d.sequence = i as u64;
+    d.timestamp_s = i as f64 / spec.fps as f64;
+    Ok(d)
+}
+
 /// Reads every frame (checking sizes and the unit), stamped `i / fps`.
 pub fn read_png_frames(
     frames: &[PngFrame],
     spec: &PngImport,
 ) -> Result<Vec<DepthFrame>, CameraError> {
-    let Some(first) = frames.first() else {
-        return Err(CameraError::Invalid {
-            what: "import",
-            message: "no PNG frames given; expected at least one 16-bit depth PNG".into(),
-        });
-    };
-    DepthEncoding::Unit16 {
-        unit_m: spec.unit_m,
-    }
-    .validate()?;
-    let mut out = Vec::with_capacity(frames.len());
-    let mut size = None;
-    for (i, f) in frames.iter().enumerate() {
-        let mut d = read_png_frame(f, spec, size)?;
-        size = Some((d.width(), d.height()));
-        d.sequence = i as u64;
-        d.timestamp_s = i as f64 / spec.fps as f64;
+    check_spec(frames, spec)?;
+    let mut out: Vec<DepthFrame> = Vec::with_capacity(frames.len());
+    let mut unit = UnitCheck::default();
+    for i in 0..frames.len() {
+        let size = out.first().map(|f| (f.width(), f.height()));
+        let d = read_nth(frames, i, spec, size)?;
+        unit.add(&d);
         out.push(d);
     }
-    check_unit(&out, spec, &first.depth)?;
+    unit.check(spec, &frames[0].depth)?;
     Ok(out)
 }
 
-/// The median valid sample of `frames` (every 7th pixel) times the unit must be plausible.
-fn check_unit(frames: &[DepthFrame], spec: &PngImport, first: &Path) -> Result<(), CameraError> {
-    let mut valid: Vec<u16> = Vec::new();
-    for f in frames {
-        if let DepthSamples::Unit16(v) = f.samples() {
-            valid.extend(v.iter().step_by(7).copied().filter(|&s| s != 0));
+/// The median valid sample (every 7th pixel of every frame, by a histogram of the 16-bit
+/// values, so a folder of any length takes 256 KiB) times the unit must be plausible.
+#[derive(Debug, Clone)]
+struct UnitCheck {
+    counts: Vec<u64>,
+    total: u64,
+}
+
+impl Default for UnitCheck {
+    fn default() -> Self {
+        Self {
+            counts: vec![0; 1 << 16],
+            total: 0,
         }
     }
-    if valid.is_empty() {
-        return Err(CameraError::Field {
-            path: first.to_path_buf(),
-            key: "depth".into(),
-            value: "every sample 0".into(),
-            expected: "some valid (non-zero) depth samples".into(),
-        });
+}
+
+impl UnitCheck {
+    fn add(&mut self, frame: &DepthFrame) {
+        if let DepthSamples::Unit16(v) = frame.samples() {
+            for &s in v.iter().step_by(7).filter(|&&s| s != 0) {
+                self.counts[s as usize] += 1;
+                self.total += 1;
+            }
+        }
     }
-    let k = valid.len() / 2;
-    let median = *valid.select_nth_unstable(k).1;
-    let metres = median as f64 * spec.unit_m;
-    if !(PLAUSIBLE_M.0..=PLAUSIBLE_M.1).contains(&metres) {
-        return Err(CameraError::Field {
-            path: first.to_path_buf(),
-            key: "unit".into(),
-            value: format!("{} m per count", spec.unit_m),
-            expected: format!(
-                "a unit that puts the scene where a depth camera sees ({} to {} m); with this \
-                 unit the median sample {median} is {metres:.3} m",
-                PLAUSIBLE_M.0, PLAUSIBLE_M.1
-            ),
-        });
+
+    /// The median of the samples added (the upper one of an even count).
+    fn median(&self) -> Option<u16> {
+        if self.total == 0 {
+            return None;
+        }
+        let k = self.total / 2 + 1;
+        let mut seen = 0;
+        self.counts
+            .iter()
+            .position(|&c| {
+                seen += c;
+                seen >= k
+            })
+            .map(|v| v as u16)
     }
-    Ok(())
+
+    fn check(&self, spec: &PngImport, first: &Path) -> Result<(), CameraError> {
+        let Some(median) = self.median() else {
+            return Err(CameraError::Field {
+                path: first.to_path_buf(),
+                key: "depth".into(),
+                value: "every sample 0".into(),
+                expected: "some valid (non-zero) depth samples".into(),
+            });
+        };
+        let metres = median as f64 * spec.unit_m;
+        if !(PLAUSIBLE_M.0..=PLAUSIBLE_M.1).contains(&metres) {
+            return Err(CameraError::Field {
+                path: first.to_path_buf(),
+                key: "unit".into(),
+                value: format!("{} m per count", spec.unit_m),
+                expected: format!(
+                    "a unit that puts the scene where a depth camera sees ({} to {} m); with \
+                     this unit the median sample {median} is {metres:.3} m",
+                    PLAUSIBLE_M.0, PLAUSIBLE_M.1
+                ),
+            });
+        }
+        Ok(())
+    }
 }
 
 /// Imports `frames` into a recording at `out` (see [`crate::recording`]); `replace` says
 /// what an existing `out` may be. Returns the recording's path.
+///
+/// Two passes over the files, so a folder of any length takes the memory of one frame:
+/// the first reads and checks every frame (sizes, bit depth, amplitude, the unit) and
+/// writes nothing, the second reads them again and writes.
 pub fn import_png(
     frames: &[PngFrame],
     spec: &PngImport,
     out: &Path,
     replace: Replace,
 ) -> Result<PathBuf, CameraError> {
-    let depth = read_png_frames(frames, spec)?;
-    let (w, h) = (depth[0].width(), depth[0].height());
+    check_spec(frames, spec)?;
+    let mut unit = UnitCheck::default();
+    let mut size = None;
+    for i in 0..frames.len() {
+        let d = read_nth(frames, i, spec, size)?;
+        size = Some((d.width(), d.height()));
+        unit.add(&d);
+    }
+    unit.check(spec, &frames[0].depth)?;
+    let (w, h) = size.unwrap_or_default();
     let meta = RecordingMeta::new(
         &spec.profile,
         w,
@@ -188,8 +252,8 @@ pub fn import_png(
     );
     meta.validate(&frames[0].depth)?;
     let mut writer = RecordingWriter::create(out, meta, replace)?;
-    for f in &depth {
-        writer.write(f)?;
+    for i in 0..frames.len() {
+        writer.write(&read_nth(frames, i, spec, size)?)?;
     }
     writer.finish()
 }

@@ -128,3 +128,29 @@ fn bad_inputs_name_the_file_and_write_nothing() {
         assert!(!out.exists(), "nothing written for `{e}`");
     }
 }
+
+proptest::proptest! {
+    /// The histogram's median is the sorted samples' (index len / 2 of the non-zero ones,
+    /// every 7th pixel), over several frames.
+    #[test]
+    fn the_unit_check_median_is_the_sorted_median(
+        frames in proptest::collection::vec(proptest::collection::vec(0u16..2000, 1..60), 1..4)
+    ) {
+        let mut check = UnitCheck::default();
+        let mut naive: Vec<u16> = Vec::new();
+        for v in &frames {
+            let f = DepthFrame::from_samples(
+                v.len() as u32,
+                1,
+                DepthEncoding::Unit16 { unit_m: 0.001 },
+                DepthKind::Z,
+                DepthSamples::Unit16(v.clone()),
+            )
+            .expect("frame");
+            check.add(&f);
+            naive.extend(v.iter().step_by(7).copied().filter(|&s| s != 0));
+        }
+        naive.sort_unstable();
+        proptest::prop_assert_eq!(check.median(), naive.get(naive.len() / 2).copied());
+    }
+}
