@@ -972,8 +972,12 @@ fn compare(dir: &Path, a: &str, b: &str) -> anyhow::Result<()> {
     println!("| scenario | recall | MOTA | tip median mm | touch F1 | jitter px | lag frames | id switches | [expect] met |");
     println!("|---|---|---|---|---|---|---|---|---|");
     let f = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v:.2}"));
+    let mut interactions = Vec::new();
     for r in rows {
         let (x, y) = r?;
+        if let (Some(ix), Some(iy)) = (&x.interaction, &y.interaction) {
+            interactions.push((x.name.clone(), ix.clone(), iy.clone()));
+        }
         let met = |r: &ScenarioResult| {
             format!(
                 "{}/{}",
@@ -1003,7 +1007,43 @@ fn compare(dir: &Path, a: &str, b: &str) -> anyhow::Result<()> {
             met(&y)
         );
     }
+    if !interactions.is_empty() {
+        print_interaction_comparison(&interactions);
+    }
     Ok(())
+}
+
+/// `vts compare`'s second table: the 3D interaction scenarios, driven by each configuration's
+/// tracks (the truth-driven outcome beside them).
+fn print_interaction_comparison(
+    rows: &[(
+        String,
+        vts::interact::InteractionScore,
+        vts::interact::InteractionScore,
+    )],
+) {
+    println!(
+        "\n| interaction scenario | phone turned (truth) | box dropped (truth) | phone angle RMS ° | \
+         box position RMS mm | outcomes agree |\n|---|---|---|---|---|---|"
+    );
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    for (name, x, y) in rows {
+        println!(
+            "| {name} | {} / {} ({}) | {} / {} ({}) | {:.1} / {:.1} | {:.0} / {:.0} | {} / {} |",
+            yes(x.tracked.phone_turned()),
+            yes(y.tracked.phone_turned()),
+            yes(x.truth.phone_turned()),
+            yes(x.tracked.box_pushed_off()),
+            yes(y.tracked.box_pushed_off()),
+            yes(x.truth.box_pushed_off()),
+            x.phone_angle_error_rms_deg,
+            y.phone_angle_error_rms_deg,
+            x.box_position_error_rms_mm,
+            y.box_position_error_rms_mm,
+            yes(x.outcomes_agree),
+            yes(y.outcomes_agree),
+        );
+    }
 }
 
 fn main() -> anyhow::Result<()> {
