@@ -39,10 +39,6 @@ pub const MIN_INLIER_SHARE: f64 = 0.3;
 /// the surface's noise is larger: 4 × its RMS).
 pub const SURFACE_CLEARANCE_MM: f32 = 10.0;
 
-/// Least depth beyond the touch plane a fingertip can reach inside the band, mm: twice the
-/// tracker's default hysteresis.
-pub const MIN_BAND_BELOW_MM: f32 = 10.0;
-
 /// RANSAC draws.
 const DRAWS: usize = 400;
 
@@ -249,14 +245,19 @@ pub fn calibrate(
     let tilt_deg = surface.normal[2].abs().min(1.0).acos().to_degrees();
     let clearance = (4.0 * rms_mm).max(SURFACE_CLEARANCE_MM);
     let band_below_mm = opts.touch_mm - clearance;
-    if band_below_mm < MIN_BAND_BELOW_MM {
+    // The fingertip must pass the touch plane by the hysteresis while inside the band:
+    // room for twice the tracker's default.
+    let min_below = 2.0 * vts_tracker::touch::TouchConfig::default().hysteresis_mm;
+    if band_below_mm < min_below {
         return Err(bad(
             "--touch-mm",
             opts.touch_mm.to_string(),
             &format!(
-                "the surface's noise (RMS {rms_mm:.1} mm) keeps samples within                  {clearance:.0} mm of it out, so a touch plane {} mm in front leaves a                  fingertip less than {MIN_BAND_BELOW_MM} mm to pass it: expected at least                  {} mm",
+                "the surface's noise (RMS {rms_mm:.1} mm) keeps samples within \
+                 {clearance:.0} mm of it out, so a touch plane {} mm in front leaves a \
+                 fingertip less than {min_below} mm to pass it: expected at least {} mm",
                 opts.touch_mm,
-                clearance + MIN_BAND_BELOW_MM
+                clearance + min_below
             ),
         ));
     }
