@@ -2,16 +2,17 @@
 //! all read.
 //!
 //! A key is a metric's name with `_min` or `_max` (which side it bounds). Each row of
-//! [`KEYS`] says what the key bounds, its unit, the range a bound may take, whether it
-//! needs the scenario's `[interaction]`, and how to read the measured value from the score.
-//! Adding a bound is one row here and a line in `scenarios/README.md` (a test holds the two
-//! together).
+//! [`KEYS`] names the side and the metric ([`crate::metric`]) it bounds; the metric says the
+//! unit, the range a bound may take, whether it needs the scenario's `[interaction]`, and
+//! how to read the measured value from the score. Adding a bound is one row here and a line
+//! in `scenarios/README.md` (a test holds the two together).
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
 use crate::interact::InteractionScore;
+use crate::metric::{self, Kind, Metric};
 use crate::score::Metrics;
 
 /// Which side of the measured value a bound holds.
@@ -32,39 +33,34 @@ pub enum Range {
     NonNegative,
 }
 
-/// Reads a key's measured value; `None` when the metric is undefined (no touches, say).
-type Read = fn(&Metrics, Option<&InteractionScore>) -> Option<f64>;
-
-/// One `[expect]` key.
+/// One `[expect]` key: a bound on one side of a metric ([`crate::metric`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Key {
-    /// The key as written in `[expect]`.
+    /// The key as written in `[expect]`: the metric's name with `_min` or `_max`.
     pub key: &'static str,
     /// Which side it bounds.
     pub side: Side,
-    /// What a bound may be.
-    pub range: Range,
-    /// Unit of the bound and the measured value (empty: none).
-    pub unit: &'static str,
-    /// Whether it bounds the tracker-driven interaction run (needs `[interaction]`).
-    pub interaction: bool,
-    /// What it bounds, for a reader.
-    pub doc: &'static str,
-    read: Read,
+    /// The metric it bounds.
+    pub of: &'static Metric,
 }
 
 impl Key {
     /// The measured value this key bounds.
     pub fn measured(&self, m: &Metrics, interaction: Option<&InteractionScore>) -> Option<f64> {
-        (self.read)(m, interaction)
+        self.of.read(m, interaction)
     }
 
     /// The metric's name (the key without `_min` / `_max`).
     pub fn metric(&self) -> &'static str {
-        self.key
-            .strip_suffix("_min")
-            .or_else(|| self.key.strip_suffix("_max"))
-            .unwrap_or(self.key)
+        self.of.name
+    }
+
+    /// What a bound may be: a fraction bounds a fraction, anything else is ≥ 0.
+    pub fn range(&self) -> Range {
+        match self.of.kind {
+            Kind::Fraction => Range::Fraction,
+            Kind::Count | Kind::Value => Range::NonNegative,
+        }
     }
 
     /// Whether `measured` meets `bound` (within 1e-9 for rounding in the printed bounds).
@@ -76,179 +72,43 @@ impl Key {
     }
 }
 
-/// A key on the tracking score.
-const fn key(
-    key: &'static str,
-    side: Side,
-    range: Range,
-    unit: &'static str,
-    doc: &'static str,
-    read: Read,
-) -> Key {
+const fn min(key: &'static str, of: &'static Metric) -> Key {
     Key {
         key,
-        side,
-        range,
-        unit,
-        interaction: false,
-        doc,
-        read,
+        side: Side::Min,
+        of,
     }
 }
 
-/// A key on the tracker-driven interaction run (any bound ≥ 0; needs `[interaction]`).
-const fn interaction(
-    key: &'static str,
-    side: Side,
-    unit: &'static str,
-    doc: &'static str,
-    read: Read,
-) -> Key {
+const fn max(key: &'static str, of: &'static Metric) -> Key {
     Key {
-        interaction: true,
-        ..self::key(key, side, Range::NonNegative, unit, doc, read)
+        key,
+        side: Side::Max,
+        of,
     }
 }
-
-use Range::{Fraction, NonNegative};
-use Side::{Max, Min};
 
 /// Every `[expect]` key, in the order checks are made and printed.
 pub static KEYS: &[Key] = &[
-    key(
-        "recall_min",
-        Min,
-        Fraction,
-        "",
-        "matched / scored truth hands",
-        |m, _| m.recall,
-    ),
-    key(
-        "precision_min",
-        Min,
-        Fraction,
-        "",
-        "matched / measured hands (a false hand lowers it)",
-        |m, _| m.precision,
-    ),
-    key("mota_min", Min, Fraction, "", "MOTA", |m, _| m.mota),
-    key("idf1_min", Min, Fraction, "", "IDF1", |m, _| m.idf1),
-    key(
-        "id_switches_max",
-        Max,
-        NonNegative,
-        "",
-        "id switches",
-        |m, _| Some(m.id_switches as f64),
-    ),
-    key(
-        "tip_error_median_mm_max",
-        Max,
-        NonNegative,
-        "mm",
-        "median measured-fingertip error",
-        |m, _| (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.median),
-    ),
-    key(
-        "tip_error_p95_mm_max",
-        Max,
-        NonNegative,
-        "mm",
-        "95th-percentile measured-fingertip error",
-        |m, _| (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.p95),
-    ),
-    key(
-        "touch_f1_min",
-        Min,
-        Fraction,
-        "",
-        "touch-down F1",
-        |m, _| m.touch_f1,
-    ),
-    key(
-        "touch_downs_min",
-        Min,
-        NonNegative,
-        "",
-        "tracker touch downs",
-        |m, _| Some(m.touch_downs as f64),
-    ),
-    key(
-        "touch_downs_max",
-        Max,
-        NonNegative,
-        "",
-        "tracker touch downs",
-        |m, _| Some(m.touch_downs as f64),
-    ),
-    key(
-        "false_touches_per_min_max",
-        Max,
-        NonNegative,
-        "1/min",
-        "unmatched touch downs per minute",
-        |m, _| Some(m.false_touches_per_min),
-    ),
-    key(
-        "touch_position_error_mm_max",
-        Max,
-        NonNegative,
-        "mm",
-        "median touch-down position error on the plane",
-        |m, _| m.touch_position_error_mm,
-    ),
-    key(
-        "touch_latency_frames_max",
-        Max,
-        NonNegative,
-        "frames",
-        "mean touch-down latency",
-        |m, _| m.touch_latency_frames,
-    ),
-    key(
-        "jitter_px_max",
-        Max,
-        NonNegative,
-        "px",
-        "jitter while still",
-        |m, _| m.jitter_px,
-    ),
-    key(
-        "lag_frames_max",
-        Max,
-        NonNegative,
-        "frames",
-        "lag on fast motion",
-        |m, _| m.lag_frames,
-    ),
-    interaction(
-        "phone_turn_deg_min",
-        Min,
-        "°",
-        "turn of the phone in the tracker-driven run",
-        |_, i| i.map(|i| i.tracked.phone_turn_deg as f64),
-    ),
-    interaction(
-        "box_drop_mm_min",
-        Min,
-        "mm",
-        "drop of the box's centre in the tracker-driven run (over 100: off the table)",
-        |_, i| i.map(|i| i.tracked.box_drop_m as f64 * 1000.0),
-    ),
-    interaction(
-        "phone_angle_error_rms_deg_max",
-        Max,
-        "°",
-        "RMS difference of the phone's angle, tracker- against truth-driven",
-        |_, i| i.map(|i| i.phone_angle_error_rms_deg as f64),
-    ),
-    interaction(
-        "box_error_rms_mm_max",
-        Max,
-        "mm",
-        "RMS distance between the two runs' box centres",
-        |_, i| i.map(|i| i.box_position_error_rms_mm as f64),
-    ),
+    min("recall_min", &metric::RECALL),
+    min("precision_min", &metric::PRECISION),
+    min("mota_min", &metric::MOTA),
+    min("idf1_min", &metric::IDF1),
+    max("id_switches_max", &metric::ID_SWITCHES),
+    max("tip_error_median_mm_max", &metric::TIP_ERROR_MEDIAN),
+    max("tip_error_p95_mm_max", &metric::TIP_ERROR_P95),
+    min("touch_f1_min", &metric::TOUCH_F1),
+    min("touch_downs_min", &metric::TOUCH_DOWNS),
+    max("touch_downs_max", &metric::TOUCH_DOWNS),
+    max("false_touches_per_min_max", &metric::FALSE_TOUCHES),
+    max("touch_position_error_mm_max", &metric::TOUCH_POSITION_ERROR),
+    max("touch_latency_frames_max", &metric::TOUCH_LATENCY),
+    max("jitter_px_max", &metric::JITTER),
+    max("lag_frames_max", &metric::LAG),
+    min("phone_turn_deg_min", &metric::PHONE_TURN),
+    min("box_drop_mm_min", &metric::BOX_DROP),
+    max("phone_angle_error_rms_deg_max", &metric::PHONE_ANGLE_ERROR),
+    max("box_error_rms_mm_max", &metric::BOX_ERROR),
 ];
 
 /// The row of `key`, if it is one.
@@ -318,11 +178,10 @@ mod tests {
                 Side::Min => "_min",
                 Side::Max => "_max",
             };
-            assert!(
-                k.key.ends_with(suffix),
-                "{} bounds the {:?} side",
+            assert_eq!(
                 k.key,
-                k.side
+                format!("{}{suffix}", k.of.name),
+                "a key is its metric's name and the side it bounds"
             );
         }
     }

@@ -160,11 +160,29 @@ pub fn result_of(
 }
 
 /// Simulates, tracks (the scenario's `[tracker]` over `base`) and scores one scenario.
+///
+/// Frame by frame, in one frame's memory: each frame is tracked as soon as it is rendered
+/// and only the truth's hands are kept (scoring reads nothing else), so a run allocates
+/// no per-frame images; [`simulate`] then [`track_frames`] gives the same result.
 pub fn evaluate(sc: &Scenario, base: &TrackerConfig) -> Result<ScenarioResult, HarnessError> {
-    let sim = simulate(sc)?;
     let cfg = sc.tracker_config(base)?;
-    let outputs = track_frames(&sim.frames, &sim.profile, cfg)?;
-    Ok(result_of(sc, &sim, &outputs, &cfg))
+    let mut sim = Simulator::new(sc.sim_config(1)?)?;
+    let profile = sim.config().profile.clone();
+    let mut tracker = Tracker::new(cfg, profile.intrinsics, profile.width, profile.height)?;
+    let n = sim.frame_count() as usize;
+    let (mut truth, mut outputs) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut frame, mut t) = (sim.blank_frame()?, Truth::default());
+    for i in 0..n as u64 {
+        sim.render_into(i, &mut frame, &mut t)?;
+        outputs.push(tracker.process(&frame)?.clone());
+        truth.push(Truth {
+            frame: t.frame,
+            time_s: t.time_s,
+            hands: t.hands.clone(),
+            ..Truth::default()
+        });
+    }
+    Ok(score_run(sc, &truth, &outputs, &cfg, &profile))
 }
 
 /// The `*.toml` files of `dir`, sorted by path.

@@ -17,12 +17,14 @@ pub mod generate;
 pub mod import;
 pub mod interact;
 pub mod live;
+pub mod metric;
 pub mod output;
 pub mod real;
 pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod score;
+pub mod sweep;
 pub mod track;
 
 use std::path::PathBuf;
@@ -98,6 +100,16 @@ pub enum HarnessError {
         /// Where in it (`message 12 on /camera/depth/image_raw`, `--topic T`).
         at: String,
         /// The field, its value and what was expected.
+        message: String,
+    },
+    /// A sweep file, a run it draws or a shard's part is not what a sweep needs.
+    #[error("{path}: {at}: {message}")]
+    Sweep {
+        /// The sweep file or the part.
+        path: PathBuf,
+        /// Where (`runs`, `[[param]] 2 (key = …)`, `run 17 (…)`, `merge`).
+        at: String,
+        /// The value and what was expected.
         message: String,
     },
     /// A calibration found no surface that fits well enough; nothing was written.

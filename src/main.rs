@@ -9,6 +9,8 @@ use vts::evaluate::{self, ScenarioResult};
 use vts::scenario::{Scenario, DEFAULT_NAME, DEFAULT_SCENARIO, INTERACT_NAME, INTERACT_SCENARIO};
 use vts_tracker::TrackerConfig;
 
+mod cmd;
+
 #[derive(Parser)]
 #[command(
     name = "vts",
@@ -268,6 +270,15 @@ enum Command {
         /// Only scenarios whose name contains this.
         #[arg(long)]
         only: Option<String>,
+    },
+    /// Run a scenario over distributions of its parameters (users, setups, noise): N runs
+    /// in parallel, or one shard of them; `vts sweep merge` joins the shards.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        merge: Option<cmd::sweep::SweepCommand>,
+        #[command(flatten)]
+        args: cmd::sweep::SweepArgs,
     },
     /// Run the tracker live on a camera, a recording or the simulator in real time, and
     /// send its hands and events out as JSON lines, TUIO cursors or a virtual pointer.
@@ -601,7 +612,7 @@ fn record(
     Ok(())
 }
 
-fn progress_bar(quiet: bool, what: &str) -> anyhow::Result<indicatif::ProgressBar> {
+pub(crate) fn progress_bar(quiet: bool, what: &str) -> anyhow::Result<indicatif::ProgressBar> {
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -639,7 +650,7 @@ fn load_scenario_or(
 }
 
 /// `default`, `paper`, or a settings file over the defaults.
-fn named_config(name: &str) -> anyhow::Result<TrackerConfig> {
+pub(crate) fn named_config(name: &str) -> anyhow::Result<TrackerConfig> {
     Ok(match name {
         "default" => TrackerConfig::default(),
         "paper" => TrackerConfig::paper(),
@@ -710,7 +721,7 @@ fn write_metrics(path: &Path, metrics: &vts::score::Metrics, force: bool) -> any
 }
 
 /// Ctrl-C sets [`STOP`]; the output is abandoned whole.
-fn writing(force: bool) -> anyhow::Result<vts::output::Writing<'static>> {
+pub(crate) fn writing(force: bool) -> anyhow::Result<vts::output::Writing<'static>> {
     stop_on_ctrl_c()?;
     Ok(vts::output::Writing {
         replace: vts::output::Replace::forced(force),
@@ -759,7 +770,8 @@ fn run(
         let ok = r.checks.iter().filter(|c| c.pass).count();
         println!("\n[expect]: {ok} of {} bounds met", r.checks.len());
         for c in r.checks.iter().filter(|c| !c.pass) {
-            let (doc, unit) = vts::bounds::lookup(c.key).map_or(("", ""), |k| (k.doc, k.unit));
+            let (doc, unit) =
+                vts::bounds::lookup(c.key).map_or(("", ""), |k| (k.of.doc, k.of.unit));
             let unit = if unit.is_empty() {
                 String::new()
             } else {
@@ -1200,6 +1212,15 @@ fn main() -> anyhow::Result<()> {
             }
         }
         Command::Regress { dir, config, only } => regress(&dir, &config, only.as_deref())?,
+        Command::Sweep { merge, args } => {
+            let all_ran = match merge {
+                Some(m) => cmd::sweep::merge(m)?,
+                None => cmd::sweep::sweep(args)?,
+            };
+            if !all_ran {
+                std::process::exit(1);
+            }
+        }
         Command::Compare { dir, a, b } => compare(&dir, &a, &b)?,
         Command::Live {
             source,

@@ -33,7 +33,7 @@ const FONT_PATHS: [&str; 4] = [
 ];
 
 /// Registers a font for plot text once; `None` when no font file is found.
-fn font() -> Option<&'static str> {
+pub(crate) fn font() -> Option<&'static str> {
     static FONT: std::sync::OnceLock<Option<&'static str>> = std::sync::OnceLock::new();
     *FONT.get_or_init(|| {
         let env = std::env::var("VTS_FONT").ok();
@@ -48,7 +48,7 @@ fn font() -> Option<&'static str> {
     })
 }
 
-fn plot_err(path: &Path) -> impl Fn(String) -> HarnessError + '_ {
+pub(crate) fn plot_err(path: &Path) -> impl Fn(String) -> HarnessError + '_ {
     move |e| HarnessError::Io {
         path: path.to_path_buf(),
         source: std::io::Error::other(e),

@@ -516,7 +516,7 @@ impl Scenario {
             .expect
             .bounds()
             .into_iter()
-            .find(|(k, _)| k.interaction)
+            .find(|(k, _)| k.of.interaction)
         {
             return err(
                 k.key,
@@ -620,7 +620,7 @@ impl Scenario {
             if !(v.is_finite() && v >= 0.0) {
                 return err(key, format!("{key} = {v}; expected a finite bound >= 0"));
             }
-            if k.range == crate::bounds::Range::Fraction && v > 1.0 {
+            if k.range() == crate::bounds::Range::Fraction && v > 1.0 {
                 return err(key, format!("{key} = {v}; expected a fraction from 0 to 1"));
             }
         }

@@ -59,3 +59,19 @@ fn every_library_scenario_states_its_expectations() {
         );
     }
 }
+
+#[test]
+fn the_streaming_evaluation_scores_what_simulate_then_track_scores() {
+    let (text, _) = scenario("two-hands-crossing");
+    let text = vts::scenario::cut_to(&text, 2.0, "two-hands-crossing").expect("cut");
+    let sc = Scenario::parse(&text, "short crossing").expect("scenario");
+    let base = TrackerConfig::default();
+    let streamed = evaluate(&sc, &base).expect("evaluate");
+    let sim = vts::evaluate::simulate(&sc).expect("simulate");
+    let cfg = sc.tracker_config(&base).expect("config");
+    let outputs = vts::evaluate::track_frames(&sim.frames, &sim.profile, cfg).expect("track");
+    let whole = vts::evaluate::result_of(&sc, &sim, &outputs, &cfg);
+    assert!(streamed.metrics.truth_hands > 0);
+    assert_eq!(streamed.metrics, whole.metrics);
+    assert_eq!(streamed.checks, whole.checks);
+}

@@ -52,9 +52,11 @@ impl Side {
     }
 }
 
-/// Body size parameters, metres.
+/// Body size parameters, metres. In a scenario any may be left out: the height defaults to
+/// 1.75 m and the other sizes to the average proportions of the height
+/// ([`BodyParams::for_height`]), so `body = { height_m = 1.6 }` is a whole 1.6 m person.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "BodySpec")]
 pub struct BodyParams {
     /// Standing height.
     pub height_m: f32,
@@ -62,6 +64,26 @@ pub struct BodyParams {
     pub shoulder_width_m: f32,
     /// Hand length, wrist crease to the tip of the middle finger.
     pub hand_length_m: f32,
+}
+
+/// [`BodyParams`] as written, with the sizes left out derived from the height.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BodySpec {
+    height_m: Option<f32>,
+    shoulder_width_m: Option<f32>,
+    hand_length_m: Option<f32>,
+}
+
+impl From<BodySpec> for BodyParams {
+    fn from(s: BodySpec) -> Self {
+        let average = Self::for_height(s.height_m.unwrap_or(1.75));
+        Self {
+            height_m: average.height_m,
+            shoulder_width_m: s.shoulder_width_m.unwrap_or(average.shoulder_width_m),
+            hand_length_m: s.hand_length_m.unwrap_or(average.hand_length_m),
+        }
+    }
 }
 
 impl Default for BodyParams {
@@ -599,6 +621,23 @@ pub fn hand_rotation(fingers: Vec3, palm_facing: Vec3) -> Quat {
 mod tests {
     use super::*;
     use crate::hand::HandShape;
+
+    #[test]
+    fn sizes_left_out_follow_the_height() {
+        let parse = |json: &str| serde_json::from_str::<BodyParams>(json);
+        assert_eq!(
+            parse(r#"{"height_m": 1.6}"#).expect("height"),
+            BodyParams::for_height(1.6)
+        );
+        let b = parse(r#"{"height_m": 1.6, "hand_length_m": 0.25}"#).expect("hand");
+        assert_eq!((b.hand_length_m, b.shoulder_width_m), (0.25, 0.259 * 1.6));
+        assert!(b.validate().is_err(), "an impossible hand is still refused");
+        assert_eq!(parse("{}").expect("empty"), BodyParams::default());
+        assert!(
+            parse(r#"{"height": 1.6}"#).is_err(),
+            "unknown keys are refused"
+        );
+    }
 
     #[test]
     fn proportions_follow_the_parameters() {
