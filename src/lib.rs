@@ -13,6 +13,7 @@ pub mod bounds;
 pub mod calibrate;
 pub mod cloud;
 pub mod evaluate;
+pub mod gate;
 pub mod generate;
 pub mod import;
 pub mod interact;
@@ -28,6 +29,14 @@ pub mod sweep;
 pub mod track;
 
 use std::path::PathBuf;
+
+/// The worker threads a command runs on: `requested`, or one a core for 0.
+pub fn workers(requested: usize) -> usize {
+    match requested {
+        0 => std::thread::available_parallelism().map_or(1, |t| t.get()),
+        t => t,
+    }
+}
 
 /// What can go wrong in the harness.
 #[derive(Debug, thiserror::Error)]

@@ -259,18 +259,9 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Run the whole scenario library and fail when a scenario misses its `[expect]`.
-    Regress {
-        /// The library's folder.
-        #[arg(long, default_value = "scenarios")]
-        dir: PathBuf,
-        /// Tracker settings laid under each scenario's: `default`, `paper` or a TOML file.
-        #[arg(long, default_value = "default")]
-        config: String,
-        /// Only scenarios whose name contains this.
-        #[arg(long)]
-        only: Option<String>,
-    },
+    /// Run the whole scenario library on several noise seeds and fail when a scenario misses
+    /// a goal of its `[expect]` (by the mean over the seeds) or regresses from the baseline.
+    Regress(cmd::regress::RegressArgs),
     /// Run a scenario over distributions of its parameters (users, setups, noise): N runs
     /// in parallel, or one shard of them; `vts sweep merge` joins the shards.
     #[command(args_conflicts_with_subcommands = true)]
@@ -843,71 +834,8 @@ fn print_interaction(i: &vts::interact::InteractionScore) {
     );
 }
 
-fn regress(dir: &Path, config: &str, only: Option<&str>) -> anyhow::Result<()> {
-    let base = named_config(config)?;
-    let lib = evaluate::library(dir)?;
-    let lib: Vec<_> = lib
-        .into_iter()
-        .filter(|(_, s)| only.is_none_or(|o| s.name.contains(o)))
-        .collect();
-    let real_cases = vts::real::library(&dir.join("real"))?;
-    let any_real = real_cases
-        .iter()
-        .any(|(_, c)| only.is_none_or(|o| c.name.contains(o)));
-    if lib.is_empty() && !any_real {
-        anyhow::bail!(
-            "no scenario in {} {}; nothing was checked",
-            dir.display(),
-            only.map_or("at all".to_string(), |o| format!(
-                "has a name containing {o:?}"
-            ))
-        );
-    }
-    let started = std::time::Instant::now();
-    let results: Vec<anyhow::Result<ScenarioResult>> = lib
-        .par_iter()
-        .map(|(p, s)| {
-            evaluate::evaluate(s, &base).with_context(|| format!("scenario {}", p.display()))
-        })
-        .collect();
-    println!("| scenario | metric | expected | measured | |\n|---|---|---|---|---|");
-    let (mut bounds, mut missed) = (0, 0);
-    for r in results {
-        let r = r?;
-        for c in &r.checks {
-            bounds += 1;
-            missed += (!c.pass) as usize;
-            println!(
-                "| {} | {} | {} {} | {} | {} |",
-                r.name,
-                vts::bounds::lookup(c.key).map_or(c.key, |k| k.metric()),
-                if c.minimum { "≥" } else { "≤" },
-                c.bound,
-                fmt(c.measured),
-                if c.pass { "ok" } else { "MISSED" }
-            );
-        }
-    }
-    let real = regress_real(&dir.join("real"), &base, only)?;
-    println!(
-        "\n{} scenarios, {bounds} bounds, {missed} missed; {} real cases, {} failed; in {:.1} s",
-        lib.len(),
-        real.0,
-        real.1,
-        started.elapsed().as_secs_f64()
-    );
-    if missed > 0 || real.1 > 0 {
-        anyhow::bail!(
-            "{missed} of {bounds} expected metrics missed, {} of {} real cases failed",
-            real.1,
-            real.0
-        );
-    }
-    Ok(())
-}
-
 /// Runs the real-frame cases of `dir`: (cases run, cases failed).
-fn regress_real(
+pub(crate) fn regress_real(
     dir: &Path,
     base: &vts_tracker::TrackerConfig,
     only: Option<&str>,
@@ -1211,7 +1139,7 @@ fn main() -> anyhow::Result<()> {
                 println!("\nwrote {}", out.display());
             }
         }
-        Command::Regress { dir, config, only } => regress(&dir, &config, only.as_deref())?,
+        Command::Regress(args) => cmd::regress::regress(args)?,
         Command::Sweep { merge, args } => {
             let all_ran = match merge {
                 Some(m) => cmd::sweep::merge(m)?,

@@ -75,3 +75,94 @@ fn the_streaming_evaluation_scores_what_simulate_then_track_scores() {
     assert_eq!(streamed.metrics, whole.metrics);
     assert_eq!(streamed.checks, whole.checks);
 }
+
+/// `vts regress` in a folder holding a 1.5 s tap scenario, on 3 seeds.
+fn regress_in(dir: &std::path::Path, extra: &[&str]) -> (bool, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vts"))
+        .args([
+            "regress",
+            "--dir",
+            dir.to_str().expect("utf-8"),
+            "--seeds",
+            "3",
+        ])
+        .args(extra)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("vts runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (o.status.success(), text)
+}
+
+#[test]
+fn the_gate_fails_on_a_significant_drop_from_the_baseline_and_names_it() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let (text, _) = scenario("tap");
+    let short = vts::scenario::cut_to(&text, 1.5, "tap").expect("cut");
+    std::fs::write(tmp.path().join("tap.toml"), short).expect("scenario");
+    let (ok, said) = regress_in(tmp.path(), &["--update-baseline"]);
+    assert!(ok, "{said}");
+    let path = tmp.path().join("baseline.json");
+    let b = vts::gate::Baseline::load(&path).expect("written");
+    assert_eq!(b.seeds, 3);
+    assert_eq!(b.scenarios["tap"]["recall_min"].n, 3);
+    // The same code on the same seeds: the same means, no regression.
+    let (ok, said) = regress_in(tmp.path(), &[]);
+    assert!(ok && said.contains("0 regressions"), "{said}");
+    // A baseline that remembers a better tracker: a 1 mm median fingertip error on every
+    // seed (today's is several mm).
+    let mut better = b.clone();
+    let tip = better
+        .scenarios
+        .get_mut("tap")
+        .and_then(|m| m.get_mut("tip_error_median_mm_max"))
+        .expect("tip error");
+    assert!(tip.mean > 2.0, "today's error {} mm", tip.mean);
+    *tip = vts::gate::Stat {
+        n: 5,
+        mean: 1.0,
+        sd: 0.0,
+    };
+    std::fs::write(&path, better.to_json()).expect("doctor");
+    let (ok, said) = regress_in(tmp.path(), &[]);
+    assert!(!ok, "{said}");
+    assert!(
+        said.contains("| tap | tip_error_median_mm_max | 1.000 (0.000, 5) |"),
+        "{said}"
+    );
+    assert!(said.contains("1 regressions"), "{said}");
+    // Not a baseline: refused, naming the file.
+    std::fs::write(&path, "{\"seeds\": 3}").expect("spoil");
+    let (ok, said) = regress_in(tmp.path(), &[]);
+    assert!(!ok && said.contains("baseline.json"), "{said}");
+    // Neither the spoilt file nor a user's file of that name is overwritten.
+    let (ok, said) = regress_in(tmp.path(), &["--update-baseline"]);
+    assert!(!ok && said.contains("baseline.json"), "{said}");
+    assert_eq!(
+        std::fs::read_to_string(&path).expect("kept"),
+        "{\"seeds\": 3}"
+    );
+}
+
+#[test]
+fn the_baseline_holds_every_bound_of_the_library() {
+    let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let b = vts::gate::Baseline::load(&std::path::Path::new(&dir).join("baseline.json"))
+        .expect("scenarios/baseline.json (vts regress --update-baseline)");
+    assert!(b.seeds >= 3, "the gate runs on at least 3 seeds");
+    for (path, sc) in vts::evaluate::library(std::path::Path::new(&dir)).expect("library") {
+        let have = b.scenarios.get(&sc.name);
+        for (k, _) in sc.expect.bounds() {
+            assert!(
+                have.is_some_and(|m| m.contains_key(k.key)),
+                "{}: {} is not in the baseline; run vts regress --update-baseline",
+                path.display(),
+                k.key
+            );
+        }
+    }
+}

@@ -77,10 +77,7 @@ pub fn sweep(a: SweepArgs) -> anyhow::Result<bool> {
     };
     let bar = crate::progress_bar(a.quiet, &what)?;
     bar.set_length(runs);
-    let threads = match a.threads {
-        0 => std::thread::available_parallelism().map_or(1, |t| t.get()),
-        t => t,
-    };
+    let threads = vts::workers(a.threads);
     let started = std::time::Instant::now();
     let r = sweep::run(&sw, &base, shard, &a.out, threads, writing, &|| bar.inc(1))
         .with_context(|| format!("sweeping {} into {}", path.display(), a.out.display()))?;

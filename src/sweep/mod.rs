@@ -210,10 +210,7 @@ fn run_all(
     use std::sync::atomic::{AtomicU64, Ordering};
     use std::sync::Mutex;
     let n = (runs.end - runs.start) as usize;
-    let threads = match threads {
-        0 => std::thread::available_parallelism().map_or(1, |t| t.get()),
-        t => t,
-    };
+    let threads = crate::workers(threads);
     let next = AtomicU64::new(runs.start);
     type Slot = Option<Result<Vec<Cell>, HarnessError>>;
     let slots: Mutex<Vec<Slot>> = Mutex::new((0..n).map(|_| None).collect());
