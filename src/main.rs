@@ -192,8 +192,8 @@ enum Command {
         /// Replace `--out` even when vts did not write what is there.
         #[arg(long)]
         force: bool,
-        /// Tracker settings (TOML, any subset of the keys), laid over the defaults and the
-        /// recording's touch planes.
+        /// Tracker settings: `default` or `paper` (the base under the recording's planes and
+        /// `[tracker]`), or a TOML file with any subset of the keys, laid over them.
         #[arg(long)]
         config: Option<PathBuf>,
         /// No progress bar.

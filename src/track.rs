@@ -146,8 +146,10 @@ pub fn describe_planes(cfg: &TrackerConfig, from: &PlanesFrom) -> String {
     }
 }
 
-/// The settings `vts track` uses for `recording`: defaults, the recording's scenario
-/// planes, then the settings file.
+/// The settings `vts track` uses for `recording`, in layers: the base (`settings` naming
+/// `default` or `paper`, else the defaults), the recording's `scenario.toml` (its touch
+/// planes and its `[tracker]`, as `vts run` tracked it), then `settings` when it is a
+/// file (any subset of the keys, laid over everything).
 pub fn config_for_recording(
     recording: &Path,
     settings: Option<&Path>,
@@ -160,15 +162,23 @@ pub fn config_and_planes_for_recording(
     recording: &Path,
     settings: Option<&Path>,
 ) -> Result<(TrackerConfig, PlanesFrom), HarnessError> {
-    let mut cfg = TrackerConfig::default();
+    // `default` and `paper` name the base the recording's settings are laid over.
+    let named = settings.and_then(|p| match p.to_str() {
+        Some("default") => Some(TrackerConfig::default()),
+        Some("paper") => Some(TrackerConfig::paper()),
+        _ => None,
+    });
+    let file = settings.filter(|_| named.is_none());
+    let mut cfg = named.unwrap_or_default();
     let mut from = PlanesFrom::Defaults;
     let scenario_path = recording.join("scenario.toml");
     let planes = |c: &TrackerConfig| (c.touch.hover, c.touch.touch);
     if scenario_path.is_file() {
-        cfg = config_for_scenario(&cfg, &Scenario::load(&scenario_path)?);
+        // Its planes and its `[tracker]`, as `vts run` tracks it.
+        cfg = Scenario::load(&scenario_path)?.tracker_config(&cfg)?;
         from = PlanesFrom::Scenario(scenario_path);
     }
-    if let Some(path) = settings {
+    if let Some(path) = file {
         let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
             path: path.into(),
             source,

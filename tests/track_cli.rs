@@ -183,3 +183,38 @@ fn tracking_says_which_planes_it_uses_and_warns_on_the_defaults() {
     );
     assert!(err.contains("--config"), "{err}");
 }
+
+#[test]
+fn track_lays_the_recordings_tracker_section_over_default_or_paper() {
+    use vts::track::config_and_planes_for_recording;
+    let tmp = tempfile::tempdir().expect("tmp");
+    let rec = tmp.path().join("rec");
+    std::fs::create_dir_all(&rec).expect("rec");
+    let text = vts::scenario::DEFAULT_SCENARIO
+        .replace("[sensor]", "[tracker]\nmin_area_px = 77\n\n[sensor]");
+    std::fs::write(rec.join("scenario.toml"), &text).expect("scenario");
+    let sc = vts::scenario::Scenario::parse(&text, "with [tracker]").expect("scenario");
+    // As `vts run` tracks the scenario: its [tracker] over the base, its planes.
+    let (cfg, _) = config_and_planes_for_recording(&rec, None).expect("config");
+    assert_eq!(
+        cfg,
+        sc.tracker_config(&vts_tracker::TrackerConfig::default())
+            .expect("run's")
+    );
+    assert_eq!(cfg.min_area_px, 77);
+    let paper = std::path::Path::new("paper");
+    let (cfg, _) = config_and_planes_for_recording(&rec, Some(paper)).expect("paper");
+    assert_eq!(
+        cfg,
+        sc.tracker_config(&vts_tracker::TrackerConfig::paper())
+            .expect("paper's")
+    );
+    assert_eq!(
+        cfg.min_area_px, 77,
+        "the recording's [tracker] is laid over paper"
+    );
+    assert_eq!(
+        cfg.segmentation,
+        vts_tracker::TrackerConfig::paper().segmentation
+    );
+}
