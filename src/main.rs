@@ -126,6 +126,27 @@ impl IntrinsicsArgs {
     }
 }
 
+/// `vts live --output`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum OutputKind {
+    /// One JSON line per frame on stdout.
+    Jsonl,
+    /// TUIO 1.1 cursors over UDP.
+    Tuio,
+    /// A Linux virtual pointer (feature `uinput`).
+    Uinput,
+}
+
+impl OutputKind {
+    fn name(self) -> &'static str {
+        match self {
+            OutputKind::Jsonl => "jsonl",
+            OutputKind::Tuio => "tuio",
+            OutputKind::Uinput => "uinput",
+        }
+    }
+}
+
 /// `--kind`.
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum KindArg {
@@ -278,15 +299,15 @@ enum Command {
         source: SourceArgs,
         /// Where results go: `jsonl` (stdout), `tuio` (UDP, see --tuio), `uinput` (a
         /// virtual pointer; feature `uinput`). Repeat for several.
-        #[arg(long = "output", default_value = "jsonl")]
-        outputs: Vec<String>,
+        #[arg(long = "output", value_enum, default_value = "jsonl")]
+        outputs: Vec<OutputKind>,
         /// TUIO destination, HOST:PORT.
         #[arg(long, default_value = vts::live::tuio::DEFAULT_ADDR)]
         tuio: String,
         /// What hovering fingers become in TUIO: `off`, `25d` (/tuio/25Dcur with the
         /// distance to the touch plane) or `2d` (cursors, as if touching).
-        #[arg(long, default_value = "off")]
-        tuio_hover: String,
+        #[arg(long, value_enum, default_value = "off")]
+        tuio_hover: vts::live::tuio::HoverMode,
         /// Tracker settings laid under the source's: `default`, `paper` or a TOML file.
         #[arg(long, default_value = "default")]
         config: String,
@@ -366,8 +387,8 @@ struct SourceArgs {
     #[arg(long, default_value = "sim")]
     source: String,
     /// Replay and simulator: `real` (each frame at its timestamp) or `fast`.
-    #[arg(long, default_value = "real")]
-    timing: String,
+    #[arg(long, value_enum, default_value = "real")]
+    timing: vts::live::source::Timing,
     /// Camera mode: width, pixels (the device's default when omitted).
     #[arg(long)]
     width: Option<u32>,
@@ -418,7 +439,7 @@ impl SourceArgs {
             anyhow::bail!("--hfov-deg {}: expected 1 to 179 degrees", self.hfov_deg);
         }
         let options = vts::live::source::SourceOptions {
-            timing: self.timing.parse()?,
+            timing: self.timing,
             mode: vts_driver::ModeRequest {
                 width: self.width,
                 height: self.height,
@@ -444,9 +465,9 @@ fn stop_on_ctrl_c() -> anyhow::Result<()> {
 
 fn live(
     source: &SourceArgs,
-    outputs: &[String],
+    outputs: &[OutputKind],
     tuio: &str,
-    tuio_hover: &str,
+    hover: vts::live::tuio::HoverMode,
     config: &str,
     frames: Option<u64>,
     reconnect: bool,
@@ -454,7 +475,6 @@ fn live(
     use vts::live::{self, Output};
     let (spec, options) = source.parse()?;
     let base = named_config(config)?;
-    let hover: live::tuio::HoverMode = tuio_hover.parse()?;
     stop_on_ctrl_c()?;
     let mut log = |m: &str| eprintln!("{m}");
     let opened = live::open_or_wait(&spec, &options, &base, reconnect, &mut log)
@@ -474,17 +494,16 @@ fn live(
     let gap = cfg.touch.hover.offset_mm - cfg.touch.touch.offset_mm;
     let mut outs = Vec::new();
     for o in outputs {
-        outs.push(match o.as_str() {
-            "jsonl" => Output::JsonLines(Box::new(std::io::stdout())),
-            "tuio" => Output::Tuio(live::tuio::TuioSender::new(tuio, hover, gap.abs())?),
+        outs.push(match o {
+            OutputKind::Jsonl => Output::JsonLines(Box::new(std::io::stdout())),
+            OutputKind::Tuio => Output::Tuio(live::tuio::TuioSender::new(tuio, hover, gap.abs())?),
             #[cfg(feature = "uinput")]
-            "uinput" => Output::Pointer(live::uinput::VirtualPointer::open()?),
+            OutputKind::Uinput => Output::Pointer(live::uinput::VirtualPointer::open()?),
             #[cfg(not(feature = "uinput"))]
-            "uinput" => anyhow::bail!(
+            OutputKind::Uinput => anyhow::bail!(
                 "--output uinput: this vts was built without the virtual pointer; rebuild with \
                  `cargo build --release --features uinput`"
             ),
-            other => anyhow::bail!("--output {other:?}: expected jsonl, tuio or uinput"),
         });
     }
     if let Some(o) = &opened {
@@ -495,8 +514,12 @@ fn live(
             i.width,
             i.height,
             i.fps,
-            outputs.join(", "),
-            if outputs.iter().any(|o| o == "tuio") {
+            outputs
+                .iter()
+                .map(|o| o.name())
+                .collect::<Vec<_>>()
+                .join(", "),
+            if outputs.contains(&OutputKind::Tuio) {
                 format!(" (TUIO to {tuio})")
             } else {
                 String::new()
@@ -1159,13 +1182,7 @@ fn main() -> anyhow::Result<()> {
             frames,
             reconnect,
         } => live(
-            &source,
-            &outputs,
-            &tuio,
-            &tuio_hover,
-            &config,
-            frames,
-            reconnect,
+            &source, &outputs, &tuio, tuio_hover, &config, frames, reconnect,
         )?,
         Command::Record {
             source,

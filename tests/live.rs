@@ -311,11 +311,19 @@ fn bad_sources_and_outputs_fail_with_what_was_expected() {
     assert!(!ok && err.contains("/nonexistent/rec"), "{err}");
     let (ok, _, err) = vts(&["live", "--source", "sim", "--output", "midi"]);
     assert!(
-        !ok && err.contains("expected jsonl, tuio or uinput"),
+        !ok && err.contains("'midi'") && err.contains("jsonl, tuio, uinput"),
         "{err}"
     );
     let (ok, _, err) = vts(&["live", "--source", "sim", "--timing", "slow"]);
-    assert!(!ok && err.contains("\"slow\""), "{err}");
+    assert!(
+        !ok && err.contains("'slow'") && err.contains("real, fast"),
+        "{err}"
+    );
+    let (ok, _, err) = vts(&["live", "--source", "sim", "--tuio-hover", "3d"]);
+    assert!(
+        !ok && err.contains("'3d'") && err.contains("off, 25d, 2d"),
+        "{err}"
+    );
     #[cfg(not(feature = "driver"))]
     {
         let (ok, _, err) = vts(&["live", "--source", "orbbec"]);

@@ -106,11 +106,12 @@ impl SourceSpec {
     }
 }
 
-/// Whether replay and the simulator keep their frames' time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Whether replay and the simulator keep their frames' time (`--timing real | fast`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Timing {
     /// Each frame at its timestamp, as a camera would deliver it.
     #[default]
+    #[value(alias = "recorded")]
     Real,
     /// As fast as frames can be made or read.
     Fast,
@@ -119,17 +120,29 @@ pub enum Timing {
 impl FromStr for Timing {
     type Err = HarnessError;
 
+    /// The names `--timing` takes (one list: the `clap::ValueEnum` derive).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "real" | "recorded" => Ok(Timing::Real),
-            "fast" => Ok(Timing::Fast),
-            _ => Err(HarnessError::Usage {
-                what: "--timing",
-                value: s.into(),
-                message: "expected real (the frames' own timing) or fast".into(),
-            }),
-        }
+        value_enum(s, "--timing")
     }
+}
+
+/// Parses `s` as one of `T`'s command-line names; the error lists them.
+pub(crate) fn value_enum<T: clap::ValueEnum>(
+    s: &str,
+    what: &'static str,
+) -> Result<T, HarnessError> {
+    T::from_str(s, false).map_err(|_| HarnessError::Usage {
+        what,
+        value: s.into(),
+        message: format!(
+            "expected one of {}",
+            T::value_variants()
+                .iter()
+                .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    })
 }
 
 /// Settings for opening a source.
@@ -371,7 +384,11 @@ mod tests {
             );
         }
         let e = "fastest".parse::<Timing>().expect_err("timing").to_string();
-        assert!(e.contains("\"fastest\"") && e.contains("real"), "{e}");
+        assert!(e.contains("\"fastest\"") && e.contains("real, fast"), "{e}");
+        assert_eq!(
+            "recorded".parse::<Timing>().expect("an alias"),
+            Timing::Real
+        );
     }
 
     #[test]

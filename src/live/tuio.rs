@@ -30,33 +30,26 @@ use crate::HarnessError;
 /// Where TUIO goes unless told otherwise (the TUIO default port).
 pub const DEFAULT_ADDR: &str = "127.0.0.1:3333";
 
-/// What hovering fingers become.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// What hovering fingers become (`--tuio-hover off | 25d | 2d`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum HoverMode {
     /// Nothing: only touching fingers are cursors.
     #[default]
     Off,
     /// `/tuio/25Dcur` cursors with the distance to the touch plane as `z`.
+    #[value(name = "25d")]
     Cursor25d,
     /// `/tuio/2Dcur` cursors, as if touching (a pointer for hover-only clients).
+    #[value(name = "2d")]
     Cursor2d,
 }
 
 impl FromStr for HoverMode {
     type Err = HarnessError;
 
+    /// The names `--tuio-hover` takes (one list: the `clap::ValueEnum` derive).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "off" => Ok(HoverMode::Off),
-            "25d" => Ok(HoverMode::Cursor25d),
-            "2d" => Ok(HoverMode::Cursor2d),
-            _ => Err(HarnessError::Usage {
-                what: "--tuio-hover",
-                value: s.into(),
-                message: "expected off, 25d (hover on /tuio/25Dcur) or 2d (hover as cursors)"
-                    .into(),
-            }),
-        }
+        crate::live::source::value_enum(s, "--tuio-hover")
     }
 }
 
@@ -441,7 +434,15 @@ mod tests {
             ids[0] != ids[1] && ids[0] != ids[2] && ids[1] != ids[2],
             "{ids:?}"
         );
-        assert!("hover".parse::<HoverMode>().is_err());
+        let e = "hover"
+            .parse::<HoverMode>()
+            .expect_err("not a mode")
+            .to_string();
+        assert!(e.contains("\"hover\"") && e.contains("off, 25d, 2d"), "{e}");
+        assert_eq!(
+            "25d".parse::<HoverMode>().expect("25d"),
+            HoverMode::Cursor25d
+        );
     }
 
     #[test]
