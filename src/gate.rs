@@ -164,13 +164,14 @@ pub fn goals(sc: &Scenario, results: &[ScenarioResult]) -> Vec<Goal> {
 }
 
 /// Runs each scenario of `lib` on `seeds` seeds with the tracker settings `base`, on
-/// `threads` workers (plain threads taking the longest scenarios first).
+/// `threads` workers (plain threads taking the longest scenarios first). A scenario that
+/// cannot run is returned with its file.
 pub fn run(
     lib: &[(PathBuf, Scenario)],
     base: &TrackerConfig,
     seeds: usize,
     threads: usize,
-) -> Vec<Result<Seeded, HarnessError>> {
+) -> Result<Vec<Seeded>, Box<(PathBuf, HarnessError)>> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     use std::sync::Mutex;
     let mut jobs: Vec<(usize, usize)> = (0..lib.len())
@@ -200,14 +201,12 @@ pub fn run(
     lib.iter()
         .zip(slots)
         .map(|((path, sc), runs)| {
+            // Every job fills its slot before the threads end.
             let results = runs
                 .into_iter()
                 .map(|r| r.unwrap_or(Err(HarnessError::Interrupted)))
                 .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| HarnessError::MissingData {
-                    path: path.clone(),
-                    message: format!("the scenario did not run: {e}"),
-                })?;
+                .map_err(|e| Box::new((path.clone(), e)))?;
             Ok(Seeded {
                 name: sc.name.clone(),
                 seeds: (0..seeds).map(|j| seed(sc.seed, j)).collect(),

@@ -57,12 +57,14 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
             ))
         );
     }
+    // Read before the runs, so a spoilt baseline is reported before a minute of work.
+    let known = known_baseline(&a)?;
     let threads = vts::workers(a.threads);
     let started = std::time::Instant::now();
-    let runs = gate::run(&lib, &base, a.seeds, threads)
-        .into_iter()
-        .collect::<Result<Vec<_>, _>>()?;
-    let known = known_baseline(&a)?;
+    let runs = gate::run(&lib, &base, a.seeds, threads).map_err(|failed| {
+        let (path, e) = *failed;
+        anyhow::Error::new(e).context(format!("scenario {}", path.display()))
+    })?;
     println!(
         "| scenario | metric | goal | mean over {} seeds | 95 % | seeds met | |\n|---|---|---|---|---|---|---|",
         a.seeds
@@ -116,7 +118,7 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let regressions = baseline(&a, &runs)?;
+    let regressions = baseline(&a, &runs, known.as_ref())?;
     let real = crate::regress_real(&a.dir.join("real"), &base, only)?;
     println!(
         "\n{} scenarios on {} seeds, {goals} goals: {} met, {short} short of them as in the \
@@ -150,9 +152,13 @@ fn known_baseline(a: &RegressArgs) -> anyhow::Result<Option<Baseline>> {
     Ok(Some(Baseline::load(&path)?))
 }
 
-/// Compares `runs` with the baseline (or, with `--update-baseline`, writes it); the number
-/// of regressions.
-fn baseline(a: &RegressArgs, runs: &[gate::Seeded]) -> anyhow::Result<usize> {
+/// Compares `runs` with the baseline `known` (or, with `--update-baseline`, writes it); the
+/// number of regressions.
+fn baseline(
+    a: &RegressArgs,
+    runs: &[gate::Seeded],
+    known: Option<&Baseline>,
+) -> anyhow::Result<usize> {
     let path = a.dir.join(gate::BASELINE_FILE);
     if a.update_baseline {
         if a.config != "default" {
@@ -180,14 +186,13 @@ fn baseline(a: &RegressArgs, runs: &[gate::Seeded]) -> anyhow::Result<usize> {
         println!("\nregressions not checked: the baseline is of the default settings");
         return Ok(0);
     }
-    if !path.exists() {
+    let Some(b) = known else {
         println!(
             "\nregressions not checked: no {} (vts regress --update-baseline writes it)",
             path.display()
         );
         return Ok(0);
-    }
-    let b = Baseline::load(&path)?;
+    };
     let absent: Vec<&str> = runs
         .iter()
         .filter(|r| !b.scenarios.contains_key(&r.name))
@@ -199,7 +204,7 @@ fn baseline(a: &RegressArgs, runs: &[gate::Seeded]) -> anyhow::Result<usize> {
             absent.join(", ")
         );
     }
-    let found = gate::regressions(runs, &b);
+    let found = gate::regressions(runs, b);
     if !found.is_empty() {
         println!(
             "\n| regression | metric | baseline mean (sd, n) | now (sd, n) |\n|---|---|---|---|"

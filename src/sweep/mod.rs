@@ -222,13 +222,9 @@ fn run_all(
                     break;
                 }
                 let row = one_run(sweep, base, k);
-                let failed = row.is_err();
                 slots.lock().unwrap_or_else(|e| e.into_inner())[(k - runs.start) as usize] =
                     Some(row);
                 progress();
-                if failed {
-                    break;
-                }
             });
         }
     });
