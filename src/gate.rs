@@ -114,6 +114,8 @@ fn t_quantile(p: f64, df: f64) -> f64 {
 pub struct Goal {
     /// The `[expect]` key.
     pub key: &'static str,
+    /// The metric it bounds (its name in the baseline).
+    pub metric: &'static str,
     /// The bound.
     pub bound: f64,
     /// Which side it bounds.
@@ -138,6 +140,23 @@ pub struct Seeded {
     pub results: Vec<ScenarioResult>,
     /// Its goals.
     pub goals: Vec<Goal>,
+    /// Every metric of the table defined on some seed, by name, over the seeds.
+    pub stats: BTreeMap<&'static str, Stat>,
+}
+
+/// Every metric of [`crate::metric::METRICS`] over `results` (one a seed), by name; a
+/// metric undefined on every seed is left out.
+pub fn stats(results: &[ScenarioResult]) -> BTreeMap<&'static str, Stat> {
+    crate::metric::METRICS
+        .iter()
+        .filter_map(|m| {
+            let values: Vec<Option<f64>> = results
+                .iter()
+                .map(|r| m.read(&r.metrics, r.interaction.as_ref()))
+                .collect();
+            Stat::of(&values).map(|s| (m.name, s))
+        })
+        .collect()
 }
 
 /// The goals of `sc` over `results` (one a seed).
@@ -153,6 +172,7 @@ pub fn goals(sc: &Scenario, results: &[ScenarioResult]) -> Vec<Goal> {
             let stat = Stat::of(&values);
             Goal {
                 key: k.key,
+                metric: k.metric(),
                 bound,
                 side: k.side,
                 met: stat.is_some_and(|s| k.holds(bound, s.mean)),
@@ -211,13 +231,15 @@ pub fn run(
                 name: sc.name.clone(),
                 seeds: (0..seeds).map(|j| seed(sc.seed, j)).collect(),
                 goals: goals(sc, &results),
+                stats: stats(&results),
                 results,
             })
         })
         .collect()
 }
 
-/// Today's means of every bounded metric, by scenario and key: the file
+/// Today's means of every metric, by scenario and metric name (bounded or not, so a goal
+/// added later is judged against what the tracker did before it): the file
 /// `vts regress --update-baseline` writes and a review reads in the diff.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -226,7 +248,7 @@ pub struct Baseline {
     pub vts_baseline: String,
     /// Seeds each scenario ran on.
     pub seeds: usize,
-    /// By scenario name, by `[expect]` key.
+    /// By scenario name, by metric name ([`crate::metric::METRICS`]).
     pub scenarios: BTreeMap<String, BTreeMap<String, Stat>>,
 }
 
@@ -239,11 +261,7 @@ impl Baseline {
         let scenarios = runs
             .iter()
             .map(|r| {
-                let stats = r
-                    .goals
-                    .iter()
-                    .filter_map(|g| g.stat.map(|s| (g.key.to_string(), s)))
-                    .collect();
+                let stats = r.stats.iter().map(|(k, s)| (k.to_string(), *s)).collect();
                 (r.name.clone(), stats)
             })
             .collect();
@@ -288,12 +306,13 @@ pub fn is_baseline(head: &[u8]) -> bool {
     String::from_utf8_lossy(head).contains(BASELINE_KIND)
 }
 
-/// Whether `baseline` already misses the goal `key` (at `bound` on `side`) of `scenario`.
-pub fn short_in(baseline: &Baseline, scenario: &str, key: &str, bound: f64, side: Side) -> bool {
+/// Whether `baseline` already misses the goal on `metric` (at `bound` on `side`) of
+/// `scenario`.
+pub fn short_in(baseline: &Baseline, scenario: &str, metric: &str, bound: f64, side: Side) -> bool {
     baseline
         .scenarios
         .get(scenario)
-        .and_then(|m| m.get(key))
+        .and_then(|m| m.get(metric))
         .is_some_and(|s| match side {
             Side::Min => s.mean < bound - 1e-9,
             Side::Max => s.mean > bound + 1e-9,
@@ -344,7 +363,7 @@ pub fn regressions(runs: &[Seeded], baseline: &Baseline) -> Vec<Regression> {
             continue;
         };
         for g in &r.goals {
-            if let (Some(w), Some(n)) = (was.get(g.key), g.stat) {
+            if let (Some(w), Some(n)) = (was.get(g.metric), g.stat) {
                 if worse(g.side, w, &n) {
                     out.push(Regression {
                         scenario: r.name.clone(),
@@ -415,7 +434,7 @@ mod tests {
         b.scenarios
             .entry("tap".into())
             .or_default()
-            .insert("recall_min".into(), stat(3, 0.9, 0.01));
+            .insert("recall".into(), stat(3, 0.9, 0.01));
         let dir = tempfile::tempdir().expect("tmp");
         let p = dir.path().join("baseline.json");
         std::fs::write(&p, b.to_json()).expect("write");

@@ -109,7 +109,7 @@ fn the_gate_fails_on_a_significant_drop_from_the_baseline_and_names_it() {
     let path = tmp.path().join("baseline.json");
     let b = vts::gate::Baseline::load(&path).expect("written");
     assert_eq!(b.seeds, 3);
-    assert_eq!(b.scenarios["tap"]["recall_min"].n, 3);
+    assert_eq!(b.scenarios["tap"]["recall"].n, 3);
     // The same code on the same seeds: the same means, no regression.
     let (ok, said) = regress_in(tmp.path(), &[]);
     assert!(ok && said.contains("0 regressions"), "{said}");
@@ -119,7 +119,7 @@ fn the_gate_fails_on_a_significant_drop_from_the_baseline_and_names_it() {
     let tip = better
         .scenarios
         .get_mut("tap")
-        .and_then(|m| m.get_mut("tip_error_median_mm_max"))
+        .and_then(|m| m.get_mut("tip_error_median_mm"))
         .expect("tip error");
     assert!(tip.mean > 2.0, "today's error {} mm", tip.mean);
     *tip = vts::gate::Stat {
@@ -158,9 +158,10 @@ fn the_baseline_holds_every_bound_of_the_library() {
         let have = b.scenarios.get(&sc.name);
         for (k, _) in sc.expect.bounds() {
             assert!(
-                have.is_some_and(|m| m.contains_key(k.key)),
-                "{}: {} is not in the baseline; run vts regress --update-baseline",
+                have.is_some_and(|m| m.contains_key(k.metric())),
+                "{}: {} ({}) is not in the baseline; run vts regress --update-baseline",
                 path.display(),
+                k.metric(),
                 k.key
             );
         }

@@ -79,7 +79,7 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
                 && (a.update_baseline
                     || known
                         .as_ref()
-                        .is_some_and(|b| gate::short_in(b, &r.name, g.key, g.bound, g.side)));
+                        .is_some_and(|b| gate::short_in(b, &r.name, g.metric, g.bound, g.side)));
             missed += (!g.met && !known_short) as usize;
             short += known_short as usize;
             let k = vts::bounds::lookup(g.key).context("a goal's key is a key")?;
@@ -90,10 +90,10 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
                 .count();
             let iv = g.stat.map_or("–".into(), |s| {
                 let (lo, hi) = s.interval95();
-                let (lo, hi) = match k.of.kind {
-                    vts::metric::Kind::Fraction => (lo.max(0.0), hi.min(1.0)),
-                    vts::metric::Kind::Count => (lo.max(0.0), hi),
-                    vts::metric::Kind::Value => (lo, hi),
+                // Clipped to what the metric can be: a t interval of three seeds is wide.
+                let (lo, hi) = match k.range() {
+                    vts::bounds::Range::Fraction => (lo.max(0.0), hi.min(1.0)),
+                    vts::bounds::Range::NonNegative => (lo.max(0.0), hi),
                 };
                 format!("{lo:.3} – {hi:.3}")
             });
