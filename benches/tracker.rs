@@ -8,7 +8,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use vts::scenario::Scenario;
-use vts::track::config_for_scenario;
+use vts::settings::with_planes;
 use vts_camera::DepthFrame;
 use vts_sim::Simulator;
 use vts_tracker::image::{DepthImage, Image};
@@ -41,8 +41,8 @@ fn bench(c: &mut Criterion) {
         let (f, k, sc) = frame(scale);
         let (w, h) = (f.width(), f.height());
         let tag = format!("{w}x{h}");
-        let default = config_for_scenario(&TrackerConfig::default(), &sc);
-        let paper = config_for_scenario(&TrackerConfig::paper(), &sc);
+        let default = with_planes(&TrackerConfig::default(), &sc.planes());
+        let paper = with_planes(&TrackerConfig::paper(), &sc.planes());
         for (name, cfg) in [("default", default), ("paper", paper)] {
             let mut t = Tracker::new(cfg, k, w, h).expect("tracker");
             // Twice: a new track is reported once it is confirmed, on its second frame.
@@ -60,7 +60,7 @@ fn bench(c: &mut Criterion) {
             continue;
         }
         // Stages alone, on the scratch images of one default run.
-        let cfg = config_for_scenario(&TrackerConfig::default(), &sc);
+        let cfg = with_planes(&TrackerConfig::default(), &sc.planes());
         let mut t = Tracker::new(cfg, k, w, h).expect("tracker");
         t.process(&f).expect("process");
         let s = t.scratch().clone();

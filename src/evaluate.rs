@@ -13,6 +13,7 @@ use crate::bounds::Side;
 use crate::interact::InteractionScore;
 use crate::scenario::Scenario;
 use crate::score::{score, Metrics, ScoreConfig};
+use crate::settings::Settings;
 use crate::HarnessError;
 
 /// One `[expect]` bound against its measured value.
@@ -159,13 +160,14 @@ pub fn result_of(
     score_run(sc, &sim.truth, outputs, cfg, &sim.profile)
 }
 
-/// Simulates, tracks (the scenario's `[tracker]` over `base`) and scores one scenario.
+/// Simulates, tracks (with `settings` laid round the scenario's own) and scores one
+/// scenario.
 ///
 /// Frame by frame, in one frame's memory: each frame is tracked as soon as it is rendered
 /// and only the truth's hands are kept (scoring reads nothing else), so a run allocates
 /// no per-frame images; [`simulate`] then [`track_frames`] gives the same result.
-pub fn evaluate(sc: &Scenario, base: &TrackerConfig) -> Result<ScenarioResult, HarnessError> {
-    let cfg = sc.tracker_config(base)?;
+pub fn evaluate(sc: &Scenario, settings: &Settings) -> Result<ScenarioResult, HarnessError> {
+    let cfg = settings.for_scenario(sc)?;
     let mut sim = Simulator::new(sc.sim_config(1)?)?;
     let profile = sim.config().profile.clone();
     let mut tracker = Tracker::new(cfg, profile.intrinsics, profile.width, profile.height)?;

@@ -20,8 +20,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::settings::Settings;
 use serde::{Deserialize, Serialize};
-use vts_tracker::TrackerConfig;
 
 use crate::bounds::Side;
 use crate::evaluate::{evaluate, ScenarioResult};
@@ -183,12 +183,12 @@ pub fn goals(sc: &Scenario, results: &[ScenarioResult]) -> Vec<Goal> {
         .collect()
 }
 
-/// Runs each scenario of `lib` on `seeds` seeds with the tracker settings `base`, on
+/// Runs each scenario of `lib` on `seeds` seeds with the tracker settings `settings`, on
 /// `threads` workers (plain threads taking the longest scenarios first). A scenario that
 /// cannot run is returned with its file.
 pub fn run(
     lib: &[(PathBuf, Scenario)],
-    base: &TrackerConfig,
+    settings: &Settings,
     seeds: usize,
     threads: usize,
 ) -> Result<Vec<Seeded>, Box<(PathBuf, HarnessError)>> {
@@ -211,7 +211,7 @@ pub fn run(
                 while let Some(&(i, j)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
                     let mut sc = lib[i].1.clone();
                     sc.seed = seed(sc.seed, j);
-                    let r = evaluate(&sc, base);
+                    let r = evaluate(&sc, settings);
                     slots.lock().unwrap_or_else(|e| e.into_inner())[i][j] = Some(r);
                 }
             });

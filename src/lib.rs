@@ -18,6 +18,7 @@ pub mod generate;
 pub mod import;
 pub mod interact;
 pub mod live;
+pub mod located;
 pub mod metric;
 pub mod output;
 pub mod real;
@@ -25,6 +26,7 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod score;
+pub mod settings;
 pub mod sweep;
 pub mod track;
 
@@ -51,6 +53,14 @@ pub enum HarnessError {
         /// 1-based column.
         column: usize,
         /// What was wrong and what was expected.
+        message: String,
+    },
+    /// A tracker settings file (`--config FILE`) cannot be read.
+    #[error("tracker settings {path}: {message}")]
+    Settings {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong and what was expected.
         message: String,
     },
     /// A file could not be read or written.

@@ -45,6 +45,17 @@ impl Metric {
     pub fn read(&self, m: &Metrics, interaction: Option<&InteractionScore>) -> Option<f64> {
         (self.read)(m, interaction)
     }
+
+    /// A value for a printed table: counts whole, fractions to 3 decimals, measured values
+    /// to 2; `–` where it is undefined.
+    pub fn show(&self, v: Option<f64>) -> String {
+        match (v, self.kind) {
+            (None, _) => "–".into(),
+            (Some(v), Kind::Count) => format!("{v:.0}"),
+            (Some(v), Kind::Fraction) => format!("{v:.3}"),
+            (Some(v), Kind::Value) => format!("{v:.2}"),
+        }
+    }
 }
 
 const fn of(

@@ -37,7 +37,7 @@ use vts_camera::import::{read_png_frames, PngFrame, PngImport};
 use vts_camera::{DepthFrame, DepthKind, Distortion, Intrinsics};
 use vts_tracker::{EventKind, Plane, Tracker, TrackerConfig};
 
-use crate::scenario::toml_error;
+use crate::located::toml_error;
 use crate::HarnessError;
 
 /// A real-frame case file.
@@ -190,7 +190,7 @@ impl RealCase {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
         let text = read(path)?;
         let origin = path.display().to_string();
-        crate::scenario::check_finite(&text, &origin)?;
+        crate::located::check_finite(&text, &origin)?;
         toml::from_str(&text).map_err(|e| toml_error(&text, &origin, "", &e))
     }
 
@@ -205,7 +205,11 @@ impl RealCase {
                 value: self.name.clone(),
                 message: e.to_string(),
             })?;
-            cfg = crate::track::apply_settings(&cfg, &text, &format!("{} [tracker]", self.name))?;
+            cfg = crate::settings::overlay::apply_settings(
+                &cfg,
+                &text,
+                &format!("{} [tracker]", self.name),
+            )?;
         }
         cfg.validate()?;
         Ok(cfg)

@@ -16,8 +16,6 @@
 
 use std::path::{Path, PathBuf};
 
-use vts_tracker::TrackerConfig;
-
 use vts_camera::output::StagedDir;
 
 use crate::evaluate::{self, Check};
@@ -50,18 +48,18 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HarnessError + '_ {
     }
 }
 
-/// Runs `sc` (its text `text`) into `out` with the scenario's tracker settings over `base`;
+/// Runs `sc` (its text `text`) into `out` with `settings` laid round the scenario's;
 /// `progress(stage, done, total)` reports the simulation and the tracking.
 pub fn run(
     sc: &Scenario,
     text: &str,
     out: &Path,
-    base: &TrackerConfig,
+    settings: &crate::settings::Settings,
     threads: usize,
     writing: Writing,
     progress: &mut dyn FnMut(&str, u64, u64),
 ) -> Result<RunSummary, HarnessError> {
-    let cfg = sc.tracker_config(base)?;
+    let cfg = settings.for_scenario(sc)?;
     let dir = StagedDir::create(out, writing.replace)?;
     let staging = dir.path();
     // Inside the staging folder nothing exists yet: only the stop flag carries over.

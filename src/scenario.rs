@@ -15,6 +15,7 @@ use vts_sim::room::RoomSpec;
 use vts_sim::sensor::{Radiometry, SensorModel};
 use vts_sim::{SceneSpec, SimConfig, TouchPlane};
 
+use crate::located::{check_finite, find_key, line_col, toml_error};
 use crate::HarnessError;
 
 /// The built-in default scenario's text.
@@ -136,120 +137,6 @@ struct TrackerOnly {
 
 fn detail() -> f32 {
     1.0
-}
-
-/// 1-based line and column of byte `offset` in `text`.
-pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before
-        .rfind('\n')
-        .map_or(before.len(), |nl| before.len() - nl - 1)
-        + 1;
-    (line, column)
-}
-
-/// A TOML error at its place in `text` (`origin` names the file), with `prefix` before
-/// the message.
-pub(crate) fn toml_error(
-    text: &str,
-    origin: &str,
-    prefix: &str,
-    e: &toml::de::Error,
-) -> HarnessError {
-    let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-    HarnessError::Scenario {
-        path: origin.into(),
-        line,
-        column,
-        message: format!("{prefix}{}", e.message().trim()),
-    }
-}
-
-/// Where `key = ` first appears at the start of a line (for values checked after parsing).
-fn find_key(text: &str, key: &str) -> (usize, usize) {
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let trimmed = line.trim_start();
-        if trimmed.starts_with(key) && trimmed[key.len()..].trim_start().starts_with('=') {
-            return line_col(text, offset + (line.len() - trimmed.len()));
-        }
-        offset += line.len();
-    }
-    (1, 1)
-}
-
-/// Refuses any float in the TOML `text` that is NaN or infinite (`nan`, `inf`, `1e999`):
-/// no value of a scenario or of tracker settings may be one, and a NaN angle or position
-/// would otherwise reach the simulator. The error names the key path and the value.
-pub(crate) fn check_finite(text: &str, origin: &str) -> Result<(), HarnessError> {
-    let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, origin, "", &e))?;
-    let mut bad = None;
-    walk_floats(&toml::Value::Table(table), &mut String::new(), &mut bad);
-    let Some((path, value)) = bad else {
-        return Ok(());
-    };
-    let key = path
-        .rsplit('.')
-        .next()
-        .unwrap_or(&path)
-        .split('[')
-        .next()
-        .unwrap_or("");
-    // The line that sets this key to a non-finite value, else the key's first line.
-    let non_finite = |l: &str| {
-        let l = l.to_ascii_lowercase();
-        l.contains("nan") || l.contains("inf") || l.contains('e')
-    };
-    let mut offset = 0;
-    let mut at = None;
-    for line in text.split_inclusive('\n') {
-        let trimmed = line.trim_start();
-        if trimmed.starts_with(key)
-            && trimmed[key.len()..].trim_start().starts_with('=')
-            && non_finite(&trimmed[key.len()..])
-        {
-            at = Some(line_col(text, offset + (line.len() - trimmed.len())));
-            break;
-        }
-        offset += line.len();
-    }
-    let (line, column) = at.unwrap_or_else(|| find_key(text, key));
-    Err(HarnessError::Scenario {
-        path: origin.into(),
-        line,
-        column,
-        message: format!("{path} = {value}; expected a finite number"),
-    })
-}
-
-fn walk_floats(v: &toml::Value, path: &mut String, bad: &mut Option<(String, f64)>) {
-    if bad.is_some() {
-        return;
-    }
-    match v {
-        toml::Value::Float(f) if !f.is_finite() => *bad = Some((path.clone(), *f)),
-        toml::Value::Table(t) => {
-            for (k, v) in t {
-                let len = path.len();
-                if !path.is_empty() {
-                    path.push('.');
-                }
-                path.push_str(k);
-                walk_floats(v, path, bad);
-                path.truncate(len);
-            }
-        }
-        toml::Value::Array(a) => {
-            for (i, v) in a.iter().enumerate() {
-                let len = path.len();
-                path.push_str(&format!("[{i}]"));
-                walk_floats(v, path, bad);
-                path.truncate(len);
-            }
-        }
-        _ => {}
-    }
 }
 
 /// An error at the `n`-th (0-based) line that starts with `header` (a table array entry).
@@ -414,14 +301,12 @@ impl Scenario {
                 message,
             })
         };
-        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 3600.0) {
-            return err(
-                "duration_s",
-                format!(
-                    "duration_s = {}; expected more than 0 and at most 3600 seconds",
-                    self.duration_s
-                ),
-            );
+        // The simulator's own checks; its error names the key, found here in the file.
+        let sim_err = |e: vts_sim::SimError, fallback: &str| {
+            err(e.leaf_key().unwrap_or(fallback), e.to_string())
+        };
+        if let Err(e) = vts_sim::simulator::check_duration(self.duration_s) {
+            return sim_err(e, "duration_s");
         }
         if let Err(e) = SensorProfile::preset(&self.sensor.profile) {
             return err("profile", e.to_string());
@@ -434,14 +319,10 @@ impl Scenario {
                 );
             }
         }
-        if !(1..=4).contains(&self.sensor.rays_per_pixel_axis) {
-            return err(
-                "rays_per_pixel_axis",
-                format!(
-                    "rays_per_pixel_axis = {}; expected 1 to 4",
-                    self.sensor.rays_per_pixel_axis
-                ),
-            );
+        if let Err(e) =
+            vts_sim::simulator::check_rays_per_pixel_axis(self.sensor.rays_per_pixel_axis)
+        {
+            return sim_err(e, "rays_per_pixel_axis");
         }
         let t = &self.touch;
         match (t.hover_m, t.touch_m, t.planes.is_empty()) {
@@ -468,7 +349,7 @@ impl Scenario {
                 }
                 for p in &t.planes {
                     if let Err(e) = p.validate() {
-                        return err("normal", e.to_string());
+                        return sim_err(e, "normal");
                     }
                 }
             }
@@ -485,23 +366,21 @@ impl Scenario {
                     .sensor
                     .fps
                     .unwrap_or(self.profile().map(|p| p.fps).unwrap_or(30.0));
-            if !(ms > 0.0 && 3.0 * ms < frame_ms) {
-                return err("phase_interval_ms", format!("phase_interval_ms = {ms}; expected more than 0 and under a third of the frame time ({frame_ms:.1} ms)"));
+            if let Err(e) = vts_sim::simulator::check_phase_interval(ms / 1000.0, frame_ms / 1000.0)
+            {
+                return sim_err(e, "phase_interval_ms");
             }
         }
         if let Some(r) = &self.sensor.radiometry {
             if let Err(e) = r.validate() {
-                return err("signal_at_1m_e", e.to_string());
+                return sim_err(e, "[sensor.radiometry]");
             }
         }
-        if !(0.1..=4.0).contains(&self.detail) {
-            return err(
-                "detail",
-                format!("detail = {}; expected 0.1 to 4", self.detail),
-            );
+        if let Err(e) = vts_sim::body::check_detail(self.detail) {
+            return sim_err(e, "detail");
         }
         if let Err(e) = self.room.validate() {
-            return err("[room]", e.to_string());
+            return sim_err(e, "[room]");
         }
         for (i, p) in self.props.iter().enumerate() {
             if let Err(e) = p.validate() {
@@ -576,7 +455,7 @@ impl Scenario {
         let typed: TrackerOnly =
             toml::from_str(text).map_err(|e| toml_error(text, origin, "[tracker]: ", &e))?;
         if let Some(t) = typed.tracker {
-            let cfg = crate::track::config_for_scenario(&t, self);
+            let cfg = crate::settings::overlay::with_planes(&t, &self.planes());
             if let Err(e) = cfg.validate() {
                 let key = match &e {
                     vts_tracker::TrackerError::Config { key, .. } => {
@@ -642,11 +521,14 @@ impl Scenario {
                 message: format!("[tracker] does not serialise: {e}"),
             })?;
             // Laid over the scenario's planes, so the settings are checked with them.
-            let planed = crate::track::config_for_scenario(base, self);
-            cfg =
-                crate::track::apply_settings(&planed, &text, &format!("{} [tracker]", self.name))?;
+            let planed = crate::settings::overlay::with_planes(base, &self.planes());
+            cfg = crate::settings::overlay::apply_settings(
+                &planed,
+                &text,
+                &format!("{} [tracker]", self.name),
+            )?;
         }
-        Ok(crate::track::config_for_scenario(&cfg, self))
+        Ok(crate::settings::overlay::with_planes(&cfg, &self.planes()))
     }
 
     /// The two touch planes (hover, touch).

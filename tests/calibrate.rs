@@ -109,7 +109,7 @@ fn a_tilted_wall_is_found_at_its_known_plane() {
         assert!((c.hover.offset_mm - c.surface.offset_mm - opts.hover_mm).abs() < 1e-3);
         // The file written reads back as tracker settings with those planes.
         let text = vts::calibrate::settings_toml(&c, "test");
-        let cfg = vts::track::apply_settings(
+        let cfg = vts::settings::apply_settings(
             &vts_tracker::TrackerConfig::default(),
             &text,
             "planes.toml",
@@ -249,7 +249,7 @@ fn the_azure_kinect_sill_gives_planes_a_tracker_reads() {
     assert!(rms < 4.0, "{said}");
     let text = std::fs::read_to_string(&out).expect("planes");
     let cfg =
-        vts::track::apply_settings(&vts_tracker::TrackerConfig::default(), &text, "planes.toml")
+        vts::settings::apply_settings(&vts_tracker::TrackerConfig::default(), &text, "planes.toml")
             .expect("the planes load as settings");
     assert!(cfg.touch.touch.faces_camera(), "{text}");
     assert!(

@@ -5,7 +5,7 @@ use vts::cloud::{cloud_of_frame, write_cloud};
 use vts::evaluate::load_truth;
 use vts::generate::generate;
 use vts::scenario::{Scenario, DEFAULT_SCENARIO};
-use vts::track::config_for_recording;
+use vts::settings::Settings;
 use vts_camera::recording::Recording;
 use vts_camera::{PlyFormat, PointCloud};
 
@@ -25,7 +25,7 @@ fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() 
     let all = cloud_of_frame(&rec, 30, None).expect("cloud");
     assert_eq!(all.len(), frame.valid_count());
 
-    let cfg = config_for_recording(&rec, None).expect("config");
+    let (cfg, _) = Settings::default().for_recording(&rec).expect("config");
     let out = tmp.path().join("hand.ply");
     let n = write_cloud(
         &rec,

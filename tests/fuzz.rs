@@ -37,7 +37,10 @@ fn seeds() -> &'static Seeds {
         let rec = dir.path().join("rec");
         vts::generate::generate(&sc, &text, &rec, 1, Default::default(), &mut |_, _| {})
             .expect("generate");
-        let cfg = vts::track::config_for_recording(&rec, None).expect("config");
+        let cfg = vts::settings::Settings::default()
+            .for_recording(&rec)
+            .expect("config")
+            .0;
         let tracks = dir.path().join("tracks.jsonl");
         vts::track::track_recording(&rec, cfg, &tracks, Default::default(), &mut |_, _| {})
             .expect("track");
@@ -309,14 +312,14 @@ fn fuzz_tracker_settings() {
     ];
     let base = vts_tracker::TrackerConfig::default();
     for t in settings {
-        vts::track::apply_settings(&base, t, "seed").expect("seed settings parse");
+        vts::settings::apply_settings(&base, t, "seed").expect("seed settings parse");
     }
     fuzz(
         "tracker-settings",
         settings.iter().map(|t| t.as_bytes().to_vec()).collect(),
         |bytes| {
             let text = String::from_utf8_lossy(bytes);
-            let Ok(cfg) = vts::track::apply_settings(&base, &text, "fuzz") else {
+            let Ok(cfg) = vts::settings::apply_settings(&base, &text, "fuzz") else {
                 return;
             };
             let Ok(mut tracker) = vts_tracker::Tracker::new(cfg, m.intrinsics, m.width, m.height)

@@ -182,7 +182,10 @@ fn a_third_party_bag_imports_to_the_same_frames_and_tracks() {
         );
     }
     // The same tracks under the same settings (the recording's own planes).
-    let cfg = vts::track::config_for_recording(&rec_dir, None).expect("config");
+    let cfg = vts::settings::Settings::default()
+        .for_recording(&rec_dir)
+        .expect("config")
+        .0;
     let a = tracks(&rec_dir, cfg, &tmp.path().join("a.jsonl"));
     let b = tracks(&out, cfg, &tmp.path().join("b.jsonl"));
     assert_eq!(a.len(), b.len());

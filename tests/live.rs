@@ -12,7 +12,6 @@ use rosc::{OscPacket, OscType};
 use vts::live::source::{self, SourceOptions, SourceSpec, Timing};
 use vts::live::{self, tuio, LiveOptions, Output};
 use vts_camera::recording::Recording;
-use vts_tracker::TrackerConfig;
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -71,7 +70,7 @@ fn the_tuio_stream_of_a_live_simulation_holds_the_scripted_touches() {
     let scenario = data("live-taps.toml");
     let spec: SourceSpec = format!("sim:{}", scenario.display()).parse().expect("spec");
     let options = SourceOptions::default(); // real time
-    let opened = source::open(&spec, &options, &TrackerConfig::default()).expect("open");
+    let opened = source::open(&spec, &options, &Default::default()).expect("open");
     let cfg = opened.config;
     let (sc, _) = opened.scenario.clone().expect("a scenario");
 
@@ -188,7 +187,7 @@ fn a_recording_of_the_simulator_replays_its_exact_frames_and_touches() {
         ..Default::default()
     };
     let spec: SourceSpec = format!("sim:{}", scenario.display()).parse().expect("spec");
-    let mut opened = source::open(&spec, &fast, &TrackerConfig::default()).expect("open");
+    let mut opened = source::open(&spec, &fast, &Default::default()).expect("open");
     let rec_dir = dir.path().join("rec");
     let text = opened.scenario.as_ref().map(|(_, t)| t.clone());
     let s = live::record::record(
@@ -220,7 +219,7 @@ fn a_recording_of_the_simulator_replays_its_exact_frames_and_touches() {
     let spec: SourceSpec = format!("replay:{}", rec_dir.display())
         .parse()
         .expect("spec");
-    let opened = source::open(&spec, &fast, &TrackerConfig::default()).expect("open");
+    let opened = source::open(&spec, &fast, &Default::default()).expect("open");
     let json = Shared::default();
     let summary = {
         let mut outputs = [Output::JsonLines(Box::new(json.clone()))];

@@ -21,7 +21,7 @@ fn a_fast_subset_of_the_library_meets_its_expectations() {
             !sc.expect.bounds().is_empty(),
             "{name} states no expectations"
         );
-        let r = evaluate(&sc, &TrackerConfig::default()).expect("evaluate");
+        let r = evaluate(&sc, &Default::default()).expect("evaluate");
         for c in &r.checks {
             assert!(
                 c.pass,
@@ -39,7 +39,7 @@ fn an_impossible_expectation_is_missed() {
         .replace("jitter_px_max = ", "jitter_px_max = 0.0001\n# was ")
         .replace("touch_f1_min = ", "touch_downs_min = 5\ntouch_f1_min = ");
     let sc = Scenario::parse(&strict, "strict tap").expect("scenario");
-    let r = evaluate(&sc, &TrackerConfig::default()).expect("evaluate");
+    let r = evaluate(&sc, &Default::default()).expect("evaluate");
     let missed: Vec<&str> = r.checks.iter().filter(|c| !c.pass).map(|c| c.key).collect();
     assert_eq!(missed, ["touch_downs_min", "jitter_px_max"]);
     assert!(!r.passed());
@@ -66,7 +66,7 @@ fn the_streaming_evaluation_scores_what_simulate_then_track_scores() {
     let text = vts::scenario::cut_to(&text, 2.0, "two-hands-crossing").expect("cut");
     let sc = Scenario::parse(&text, "short crossing").expect("scenario");
     let base = TrackerConfig::default();
-    let streamed = evaluate(&sc, &base).expect("evaluate");
+    let streamed = evaluate(&sc, &Default::default()).expect("evaluate");
     let sim = vts::evaluate::simulate(&sc).expect("simulate");
     let cfg = sc.tracker_config(&base).expect("config");
     let outputs = vts::evaluate::track_frames(&sim.frames, &sim.profile, cfg).expect("track");

@@ -3,7 +3,6 @@
 
 use image::AnimationDecoder;
 use vts::scenario::{Scenario, DEFAULT_SCENARIO};
-use vts_tracker::TrackerConfig;
 
 #[test]
 fn the_main_job_writes_the_recording_tracks_metrics_plots_and_gif() {
@@ -22,7 +21,7 @@ fn the_main_job_writes_the_recording_tracks_metrics_plots_and_gif() {
             &sc,
             &text,
             &out,
-            &TrackerConfig::default(),
+            &Default::default(),
             0,
             writing,
             &mut |_, _, _| {},

@@ -410,7 +410,7 @@ fn tracker_settings_that_would_make_nan_are_errors_at_their_key() {
         ("[touch]\nhover = { normal = [0.0, 0.0, 2.0], offset_mm = 1050.0 }\n", "touch.hover"),
         ("[key]\nroi = { x = 0, y = 0, width = 0, height = 10 }\n", "key.roi"),
     ] {
-        let e = vts::track::apply_settings(&base, text, "settings.toml")
+        let e = vts::settings::apply_settings(&base, text, "settings.toml")
             .expect_err(text)
             .to_string();
         assert!(e.contains(key) && e.contains("settings.toml:"), "{key}: {e}");

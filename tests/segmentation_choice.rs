@@ -4,7 +4,7 @@
 //! hands and every detection).
 
 use vts::scenario::Scenario;
-use vts::track::config_for_scenario;
+use vts::settings::with_planes;
 use vts_sim::Simulator;
 use vts_tracker::segment::SegmentMethod;
 use vts_tracker::{Tracker, TrackerConfig};
@@ -23,7 +23,7 @@ fn score(text: &str, method: SegmentMethod) -> Score {
     let p = sim.config().profile.clone();
     let cfg = TrackerConfig {
         segmentation: method,
-        ..config_for_scenario(&TrackerConfig::default(), &sc)
+        ..with_planes(&TrackerConfig::default(), &sc.planes())
     };
     let hover_m = cfg.touch.hover.offset_mm / 1000.0;
     let mut t = Tracker::new(cfg, p.intrinsics, p.width, p.height).expect("tracker");

@@ -5,7 +5,8 @@ use std::path::Path;
 
 use vts::generate::generate;
 use vts::scenario::{Scenario, DEFAULT_SCENARIO};
-use vts::track::{apply_settings, config_for_recording, track_recording};
+use vts::settings::{apply_settings, Settings};
+use vts::track::track_recording;
 use vts_tracker::TrackerConfig;
 
 /// The default scenario's first `seconds`, generated into `dir/rec`.
@@ -22,7 +23,7 @@ fn a_recording_is_tracked_into_one_json_line_per_frame() {
     let tmp = tempfile::tempdir().expect("tmp");
     let rec = short_recording(tmp.path(), 1.2);
     // The recording's own scenario gives the planes.
-    let cfg = config_for_recording(&rec, None).expect("config");
+    let (cfg, _) = Settings::default().for_recording(&rec).expect("config");
     assert_eq!(cfg.touch.hover.offset_mm, 1050.0);
     assert_eq!(cfg.touch.touch.offset_mm, 950.0);
     let out = tmp.path().join("tracks.jsonl");
@@ -137,12 +138,12 @@ fn the_readme_settings_example_is_a_valid_settings_file() {
 
 #[test]
 fn tracking_says_which_planes_it_uses_and_warns_on_the_defaults() {
-    use vts::track::{config_and_planes_for_recording, describe_planes, PlanesFrom};
+    use vts::settings::{describe_planes, PlanesFrom};
     let tmp = tempfile::tempdir().expect("tmp");
     let rec = short_recording(tmp.path(), 0.3);
 
     // The recording's scenario gives the planes, and the line says so.
-    let (cfg, from) = config_and_planes_for_recording(&rec, None).expect("config");
+    let (cfg, from) = Settings::default().for_recording(&rec).expect("config");
     assert_eq!(from, PlanesFrom::Scenario(rec.join("scenario.toml")));
     let line = describe_planes(&cfg, &from);
     assert!(
@@ -159,12 +160,18 @@ fn tracking_says_which_planes_it_uses_and_warns_on_the_defaults() {
          [touch.touch]\nnormal = [0.0, 0.0, 1.0]\noffset_mm = 600.0\n",
     )
     .expect("write settings");
-    let (cfg, from) = config_and_planes_for_recording(&rec, Some(&settings)).expect("config");
+    let (cfg, from) = Settings::from_opt(Some(&settings))
+        .expect("settings")
+        .for_recording(&rec)
+        .expect("config");
     assert_eq!(from, PlanesFrom::Settings(settings.clone()));
     assert!(describe_planes(&cfg, &from).contains("hover at 0.700 m, touch at 0.600 m"));
     // One that leaves them alone does not claim them.
     std::fs::write(&settings, "[touch]\nhysteresis_mm = 8.0\n").expect("write settings");
-    let (_, from) = config_and_planes_for_recording(&rec, Some(&settings)).expect("config");
+    let (_, from) = Settings::from_opt(Some(&settings))
+        .expect("settings")
+        .for_recording(&rec)
+        .expect("config");
     assert_eq!(from, PlanesFrom::Scenario(rec.join("scenario.toml")));
 
     // Without a scenario and planes, `vts track` warns that the planes are the defaults.
@@ -186,7 +193,6 @@ fn tracking_says_which_planes_it_uses_and_warns_on_the_defaults() {
 
 #[test]
 fn track_lays_the_recordings_tracker_section_over_default_or_paper() {
-    use vts::track::config_and_planes_for_recording;
     let tmp = tempfile::tempdir().expect("tmp");
     let rec = tmp.path().join("rec");
     std::fs::create_dir_all(&rec).expect("rec");
@@ -195,7 +201,7 @@ fn track_lays_the_recordings_tracker_section_over_default_or_paper() {
     std::fs::write(rec.join("scenario.toml"), &text).expect("scenario");
     let sc = vts::scenario::Scenario::parse(&text, "with [tracker]").expect("scenario");
     // As `vts run` tracks the scenario: its [tracker] over the base, its planes.
-    let (cfg, _) = config_and_planes_for_recording(&rec, None).expect("config");
+    let (cfg, _) = Settings::default().for_recording(&rec).expect("config");
     assert_eq!(
         cfg,
         sc.tracker_config(&vts_tracker::TrackerConfig::default())
@@ -203,7 +209,10 @@ fn track_lays_the_recordings_tracker_section_over_default_or_paper() {
     );
     assert_eq!(cfg.min_area_px, 77);
     let paper = std::path::Path::new("paper");
-    let (cfg, _) = config_and_planes_for_recording(&rec, Some(paper)).expect("paper");
+    let (cfg, _) = Settings::from_opt(Some(paper))
+        .expect("paper")
+        .for_recording(&rec)
+        .expect("paper");
     assert_eq!(
         cfg,
         sc.tracker_config(&vts_tracker::TrackerConfig::paper())

@@ -2,7 +2,7 @@
 //! only the frames), and its events against the ground truth's plane crossings.
 
 use vts::scenario::Scenario;
-use vts::track::config_for_scenario;
+use vts::settings::with_planes;
 use vts_sim::Simulator;
 use vts_tracker::{EventKind, Tracker, TrackerConfig};
 
@@ -13,7 +13,7 @@ fn a_scripted_tap_gives_one_down_one_up_one_click_on_time() {
     let sc = Scenario::parse(TAP, "tap.toml").expect("scenario");
     let mut sim = Simulator::new(sc.sim_config(0).expect("config")).expect("sim");
     let p = sim.config().profile.clone();
-    let cfg = config_for_scenario(&TrackerConfig::default(), &sc);
+    let cfg = with_planes(&TrackerConfig::default(), &sc.planes());
     let mut tracker = Tracker::new(cfg, p.intrinsics, p.width, p.height).expect("tracker");
     let (mut truth_downs, mut truth_ups) = (vec![], vec![]);
     let mut events = vec![];

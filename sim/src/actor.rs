@@ -109,45 +109,47 @@ impl Actor {
     /// Builds the person; `floor_y` is the floor's y in the camera frame.
     pub fn new(spec: ActorSpec, detail: f32, floor_y: f32) -> Result<Self, SimError> {
         if !spec.position_m.iter().all(|c| c.is_finite()) || spec.position_m[1] <= 0.2 {
-            return Err(SimError::Invalid(format!(
-                "person position_m {:?}; expected [x, z] with z > 0.2 m (in front of the camera)",
-                spec.position_m
-            )));
+            return Err(SimError::invalid(
+                "people.position_m",
+                format!("{:?}", spec.position_m),
+                "[x, z] with z > 0.2 m (in front of the camera)",
+            ));
         }
         if !(spec.yaw_deg.is_finite() && spec.yaw_deg.abs() <= 360.0) {
-            return Err(SimError::Invalid(format!(
-                "person yaw_deg {}; expected -360 to 360 degrees",
-                spec.yaw_deg
-            )));
+            return Err(SimError::invalid(
+                "people.yaw_deg",
+                spec.yaw_deg,
+                "-360 to 360 degrees",
+            ));
         }
         if spec.skin_albedo.is_some_and(|a| !(0.0..=1.0).contains(&a)) {
-            return Err(SimError::Invalid(format!(
-                "person skin_albedo {:?}; expected 0 to 1",
-                spec.skin_albedo
-            )));
+            return Err(SimError::invalid(
+                "people.skin_albedo",
+                format!("{:?}", spec.skin_albedo),
+                "0 to 1",
+            ));
         }
         if !(0.0..=0.2).contains(&spec.sway_m) {
-            return Err(SimError::Invalid(format!(
-                "person sway_m {}; expected 0 to 0.2",
-                spec.sway_m
-            )));
+            return Err(SimError::invalid("people.sway_m", spec.sway_m, "0 to 0.2"));
         }
         if let Some(w) = &spec.walk {
             if !(w.speed_mps.is_finite() && w.speed_mps > 0.05 && w.speed_mps < 4.0) {
-                return Err(SimError::Invalid(format!(
-                    "walk speed_mps {}; expected 0.05 to 4",
-                    w.speed_mps
-                )));
+                return Err(SimError::invalid(
+                    "people.walk.speed_mps",
+                    w.speed_mps,
+                    "0.05 to 4",
+                ));
             }
             if !w.to_m.iter().all(|c| c.is_finite())
                 || w.to_m[1] <= 0.2
                 || !w.start_s.is_finite()
                 || w.start_s < 0.0
             {
-                return Err(SimError::Invalid(format!(
-                    "walk to_m {:?} start_s {}; expected z > 0.2, start >= 0",
-                    w.to_m, w.start_s
-                )));
+                return Err(SimError::invalid(
+                    "people.walk.to_m",
+                    format!("{:?} with start_s {}", w.to_m, w.start_s),
+                    "z > 0.2, start >= 0",
+                ));
             }
         }
         let model = BodyModel::new(spec.body, detail)?;

@@ -107,23 +107,25 @@ impl BodyParams {
     pub fn validate(&self) -> Result<(), SimError> {
         let h = self.height_m;
         let bad = |what: &str, v: f32, range: &str| {
-            Err(SimError::Invalid(format!(
-                "body {what} {v} m; expected {range}"
-            )))
+            Err(SimError::invalid(
+                format!("people.body.{what}"),
+                format!("{v} m"),
+                range,
+            ))
         };
         if !(0.9..=2.3).contains(&h) {
-            return bad("height", h, "0.9 to 2.3");
+            return bad("height_m", h, "0.9 to 2.3");
         }
         if !(0.15 * h..=0.35 * h).contains(&self.shoulder_width_m) {
             return bad(
-                "shoulder width",
+                "shoulder_width_m",
                 self.shoulder_width_m,
                 "0.15 to 0.35 of the height",
             );
         }
         if !(0.07 * h..=0.14 * h).contains(&self.hand_length_m) {
             return bad(
-                "hand length",
+                "hand_length_m",
                 self.hand_length_m,
                 "0.07 to 0.14 of the height",
             );
@@ -230,16 +232,21 @@ fn limb(length: f32, r0: f32, r1: f32, segments: usize, rings: usize) -> Mesh {
         .transformed(Affine3A::from_rotation_z(std::f32::consts::PI))
 }
 
+/// Body tessellation `detail` must lie within 0.1–4 (1.0 ≈ 22 000 triangles a person).
+pub fn check_detail(detail: f32) -> Result<(), SimError> {
+    if (0.1..=4.0).contains(&detail) {
+        Ok(())
+    } else {
+        Err(SimError::invalid("detail", detail, "0.1 to 4"))
+    }
+}
+
 impl BodyModel {
     /// Builds the body. `detail` scales the tessellation (1.0 gives about 22 000 triangles
     /// for one person, 1.2 about 31 000; 0.5 about a quarter of 1.0).
     pub fn new(params: BodyParams, detail: f32) -> Result<Self, SimError> {
         params.validate()?;
-        if !(0.1..=4.0).contains(&detail) {
-            return Err(SimError::Invalid(format!(
-                "mesh detail {detail}; expected 0.1 to 4"
-            )));
-        }
+        check_detail(detail)?;
         let n = |base: usize| ((base as f32 * detail).round() as usize).max(4);
         let h = params.height_m;
         let hl = params.hand_length_m;

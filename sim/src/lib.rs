@@ -35,10 +35,44 @@ pub use truth::{HandTruth, TouchPlane, Truth};
 /// What can go wrong building or running a simulation.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    /// A parameter is out of range; the message names it, its value and what was expected.
+    /// A parameter is out of range.
+    #[error("{key} = {value}; expected {expected}")]
+    Invalid {
+        /// The parameter, as the scenario file names it, dotted below its table
+        /// (`room.desk.distance_m`, `people.skin_albedo`, `duration_s`).
+        key: String,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// Buffers that do not fit each other (a caller's bug, not a user's input).
     #[error("{0}")]
-    Invalid(String),
+    Mismatch(String),
     /// The camera contract rejected something (a profile, a frame).
     #[error(transparent)]
     Camera(#[from] vts_camera::CameraError),
+}
+
+impl SimError {
+    /// A parameter `key` whose value `value` is not what was `expected`.
+    pub fn invalid(
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        expected: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            key: key.into(),
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+
+    /// The key an invalid parameter has in its table (the last part of the dotted key).
+    pub fn leaf_key(&self) -> Option<&str> {
+        match self {
+            Self::Invalid { key, .. } => key.rsplit('.').next(),
+            _ => None,
+        }
+    }
 }

@@ -146,22 +146,21 @@ impl PropSpec {
                 .all(|h| h.is_finite() && *h > 0.005 && *h < 1.0),
         };
         if !ok {
-            return Err(SimError::Invalid(format!(
-                "prop size {:?}; expected 5 mm to 1 m",
-                self.shape
-            )));
+            return Err(SimError::invalid(
+                "props.shape",
+                format!("{:?}", self.shape),
+                "sizes of 5 mm to 1 m",
+            ));
         }
         if !(self.start_s.is_finite() && self.start_s >= 0.0) {
-            return Err(SimError::Invalid(format!(
-                "prop start_s {}; expected >= 0",
-                self.start_s
-            )));
+            return Err(SimError::invalid("props.start_s", self.start_s, ">= 0"));
         }
         if !(0.0..=1.0).contains(&self.restitution) {
-            return Err(SimError::Invalid(format!(
-                "prop restitution {}; expected 0 to 1",
-                self.restitution
-            )));
+            return Err(SimError::invalid(
+                "props.restitution",
+                self.restitution,
+                "0 to 1",
+            ));
         }
         for (name, v, max) in [
             ("position_m", self.position_m, 100.0),
@@ -169,9 +168,11 @@ impl PropSpec {
             ("spin_radps", self.spin_radps, 1000.0),
         ] {
             if !v.iter().all(|c| c.abs() <= max) {
-                return Err(SimError::Invalid(format!(
-                    "prop {name} {v:?}; expected finite values within ±{max}"
-                )));
+                return Err(SimError::invalid(
+                    format!("props.{name}"),
+                    format!("{v:?}"),
+                    format!("finite values within ±{max}"),
+                ));
             }
         }
         Ok(())

@@ -111,28 +111,31 @@ impl RoomSpec {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(SimError::Invalid(format!(
-                    "room {name} {v} m; expected {lo} to {hi}"
-                )))
+                Err(SimError::invalid(
+                    format!("room.{name}"),
+                    v,
+                    format!("{lo} to {hi}"),
+                ))
             }
         };
         chk("camera_height_m", self.camera_height_m, 0.1, 3.0)?;
         chk("wall_distance_m", self.wall_distance_m, 0.5, 20.0)?;
         chk("width_m", self.width_m, 0.5, 30.0)?;
         if let Some(d) = &self.desk {
-            chk("desk distance_m", d.distance_m, 0.2, self.wall_distance_m)?;
-            chk("desk height_m", d.height_m, 0.2, self.camera_height_m + 1.0)?;
-            chk("desk width_m", d.width_m, 0.1, self.width_m)?;
-            chk("desk depth_m", d.depth_m, 0.1, 3.0)?;
+            chk("desk.distance_m", d.distance_m, 0.2, self.wall_distance_m)?;
+            chk("desk.height_m", d.height_m, 0.2, self.camera_height_m + 1.0)?;
+            chk("desk.width_m", d.width_m, 0.1, self.width_m)?;
+            chk("desk.depth_m", d.depth_m, 0.1, 3.0)?;
         }
         if let Some(a) = self.wall_albedo {
             chk("wall_albedo", a, 0.0, 1.0)?;
         }
         if self.clutter > 64 {
-            return Err(SimError::Invalid(format!(
-                "room clutter {}; expected at most 64",
-                self.clutter
-            )));
+            return Err(SimError::invalid(
+                "room.clutter",
+                self.clutter,
+                "at most 64",
+            ));
         }
         Ok(())
     }

@@ -168,11 +168,11 @@ impl Scene {
             });
         }
         if objects.len() > u16::MAX as usize {
-            return Err(SimError::Invalid(format!(
-                "{} objects; at most {} fit the object ids",
+            return Err(SimError::invalid(
+                "objects",
                 objects.len(),
-                u16::MAX
-            )));
+                format!("at most {} (the object ids)", u16::MAX),
+            ));
         }
         Ok(Self {
             meshes,

@@ -354,27 +354,33 @@ impl Gesture {
 
     /// Checks times, points, durations, distances and speeds.
     pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |m: String| Err(SimError::Invalid(m));
+        let bad = |key: &str, value: String, expected: String| {
+            Err(SimError::invalid(
+                format!("people.gestures.{key}"),
+                value,
+                expected,
+            ))
+        };
         let pos = |name: &str, v: f32| -> Result<(), SimError> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(SimError::Invalid(format!(
-                    "{name} {v}; expected a positive number"
-                )))
+                bad(name, v.to_string(), "a positive number".into())
             }
         };
         if !(self.start_s().is_finite() && self.start_s() >= 0.0) {
-            return bad(format!("gesture start_s {}; expected >= 0", self.start_s()));
+            return bad("start_s", self.start_s().to_string(), ">= 0".into());
         }
         if let Some(p) = self
             .points()
             .iter()
             .find(|p| !p.iter().all(|c| c.is_finite()))
         {
-            return bad(format!(
-                "gesture point {p:?}; expected three finite coordinates (m)"
-            ));
+            return bad(
+                "target_m",
+                format!("{p:?}"),
+                "three finite coordinates (m)".into(),
+            );
         }
         match self {
             Gesture::Tap {
@@ -383,9 +389,9 @@ impl Gesture {
                 push_m,
                 ..
             } => {
-                pos("tap duration_s", *duration_s)?;
-                pos("tap hover_m", *hover_m)?;
-                pos("tap push_m", *push_m)
+                pos("duration_s", *duration_s)?;
+                pos("hover_m", *hover_m)?;
+                pos("push_m", *push_m)
             }
             Gesture::Swipe { duration_s, .. }
             | Gesture::Hold { duration_s, .. }
@@ -399,14 +405,12 @@ impl Gesture {
                 turns,
                 ..
             } => {
-                pos("circle duration_s", *duration_s)?;
-                pos("circle radius_m", *radius_m)?;
-                pos("circle turns", *turns)?;
+                pos("duration_s", *duration_s)?;
+                pos("radius_m", *radius_m)?;
+                pos("turns", *turns)?;
                 // Each turn is 24 keys: a bound keeps a typo from filling memory.
                 if *turns > MAX_TURNS {
-                    return bad(format!(
-                        "circle turns {turns}; expected at most {MAX_TURNS}"
-                    ));
+                    return bad("turns", turns.to_string(), format!("at most {MAX_TURNS}"));
                 }
                 Ok(())
             }
@@ -417,13 +421,20 @@ impl Gesture {
                 ..
             } => {
                 if !(speed_mps.is_finite() && *speed_mps >= 2.0) {
-                    return bad(format!(
-                        "flick speed_mps {speed_mps}; expected at least 2 m/s (a sudden jump)"
-                    ));
+                    return bad(
+                        "speed_mps",
+                        speed_mps.to_string(),
+                        "at least 2 m/s (a sudden jump)".into(),
+                    );
                 }
                 if Vec3::from(*from).distance(Vec3::from(*to)) < 0.02 {
                     return bad(
-                        "flick from and to are less than 2 cm apart; expected a jump".into(),
+                        "to",
+                        format!(
+                            "{to:?}, {:.3} m from from = {from:?}",
+                            Vec3::from(*from).distance(Vec3::from(*to))
+                        ),
+                        "a jump of at least 2 cm".into(),
                     );
                 }
                 Ok(())

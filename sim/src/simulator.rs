@@ -67,25 +67,51 @@ pub struct Simulator {
     pool: rayon::ThreadPool,
 }
 
+/// A run's length must be more than 0 and at most 3600 s.
+pub fn check_duration(duration_s: f32) -> Result<(), SimError> {
+    if duration_s.is_finite() && duration_s > 0.0 && duration_s <= 3600.0 {
+        Ok(())
+    } else {
+        Err(SimError::invalid(
+            "duration_s",
+            duration_s,
+            "more than 0 and at most 3600 seconds",
+        ))
+    }
+}
+
+/// Rays per pixel along each axis: 1 to 4.
+pub fn check_rays_per_pixel_axis(n: u32) -> Result<(), SimError> {
+    if (1..=4).contains(&n) {
+        Ok(())
+    } else {
+        Err(SimError::invalid("sensor.rays_per_pixel_axis", n, "1 to 4"))
+    }
+}
+
+/// The time between a continuous-wave sensor's phase images, `dt_s`, must be more than 0
+/// and under a third of the frame time `frame_s` (all four fit in a frame).
+pub fn check_phase_interval(dt_s: f32, frame_s: f32) -> Result<(), SimError> {
+    if dt_s > 0.0 && 3.0 * dt_s < frame_s {
+        Ok(())
+    } else {
+        Err(SimError::invalid(
+            "sensor.phase_interval_ms",
+            format!("{} ms", dt_s * 1000.0),
+            format!(
+                "more than 0 and under a third of the frame time ({:.1} ms)",
+                frame_s * 1000.0
+            ),
+        ))
+    }
+}
+
 impl Simulator {
     /// Builds the scene, the BVHs and the ray grid.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
         config.profile.validate()?;
-        if !(config.duration_s.is_finite()
-            && config.duration_s > 0.0
-            && config.duration_s <= 3600.0)
-        {
-            return Err(SimError::Invalid(format!(
-                "duration_s {}; expected more than 0 and at most 3600",
-                config.duration_s
-            )));
-        }
-        if !(1..=4).contains(&config.rays_per_pixel_axis) {
-            return Err(SimError::Invalid(format!(
-                "rays_per_pixel_axis {}; expected 1 to 4",
-                config.rays_per_pixel_axis
-            )));
-        }
+        check_duration(config.duration_s)?;
+        check_rays_per_pixel_axis(config.rays_per_pixel_axis)?;
         for p in &config.planes {
             p.validate()?;
         }
@@ -96,16 +122,17 @@ impl Simulator {
         let hits = vec![None; grid.len()];
         let mut caster = Caster::new(meshes, grid);
         if config.threads > MAX_THREADS {
-            return Err(SimError::Invalid(format!(
-                "threads = {}; expected 0 (all cores) to {MAX_THREADS}",
-                config.threads
-            )));
+            return Err(SimError::invalid(
+                "threads",
+                config.threads,
+                format!("0 (all cores) to {MAX_THREADS}"),
+            ));
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(config.threads)
             .build()
             .map_err(|e| {
-                SimError::Invalid(format!("thread pool of {} threads: {e}", config.threads))
+                SimError::invalid("threads", config.threads, format!("a thread pool ({e})"))
             })?;
         pool.install(|| caster.set_static(scene.static_instances()));
         if let SensorModel::Physical(r) = &config.sensor {
@@ -116,12 +143,7 @@ impl Simulator {
             None => false,
             Some(dt) => {
                 let frame_s = 1.0 / config.profile.fps;
-                if !(dt > 0.0 && 3.0 * dt < frame_s) {
-                    return Err(SimError::Invalid(format!(
-                        "phase_interval_s {dt}; expected more than 0 and under a third of the frame time ({:.4} s)",
-                        frame_s
-                    )));
-                }
+                check_phase_interval(dt, frame_s)?;
                 let cw = matches!(
                     config.profile.principle,
                     vts_camera::MeasurementPrinciple::ContinuousWave { .. }
@@ -136,9 +158,11 @@ impl Simulator {
         };
         let multipath = match config.multipath_patches {
             Some((nx, ny)) if !(1..=64).contains(&nx) || !(1..=64).contains(&ny) => {
-                return Err(SimError::Invalid(format!(
-                    "multipath patches {nx}x{ny}; expected 1 to 64 each"
-                )));
+                return Err(SimError::invalid(
+                    "sensor.multipath_patches",
+                    format!("{nx}x{ny}"),
+                    "1 to 64 each",
+                ));
             }
             Some((nx, ny)) => Some(crate::sensor::multipath::MultipathWall::back_wall(
                 &config.scene.room,

@@ -35,16 +35,18 @@ impl TouchPlane {
     pub fn validate(&self) -> Result<(), SimError> {
         let n = Vec3::from(self.normal);
         if !(n.is_finite() && (n.length() - 1.0).abs() < 1e-3) {
-            return Err(SimError::Invalid(format!(
-                "touch plane normal {:?}; expected a unit vector",
-                self.normal
-            )));
+            return Err(SimError::invalid(
+                "touch.planes.normal",
+                format!("{:?}", self.normal),
+                "a unit vector",
+            ));
         }
         if n.z <= 0.1 || self.offset_m.is_nan() || self.offset_m <= 0.0 {
-            return Err(SimError::Invalid(format!(
-                "touch plane normal {:?} offset {} m; expected a plane in front of the camera facing away from it (normal z > 0.1, offset > 0)",
-                self.normal, self.offset_m
-            )));
+            return Err(SimError::invalid(
+                "touch.planes.normal",
+                format!("{:?} with offset_m {}", self.normal, self.offset_m),
+                "a plane in front of the camera facing away from it (normal z > 0.1, offset > 0)",
+            ));
         }
         Ok(())
     }

@@ -12,9 +12,8 @@ pub struct RegressArgs {
     /// The library's folder.
     #[arg(long, default_value = "scenarios")]
     pub dir: std::path::PathBuf,
-    /// Tracker settings laid under each scenario's: `default`, `paper` or a TOML file.
-    #[arg(long, default_value = "default")]
-    pub config: String,
+    #[command(flatten)]
+    pub config: super::ConfigArg,
     /// Only scenarios whose name contains this.
     #[arg(long)]
     pub only: Option<String>,
@@ -29,16 +28,13 @@ pub struct RegressArgs {
     pub threads: usize,
 }
 
-fn fmt(v: Option<f64>) -> String {
-    v.map_or("–".into(), |v| format!("{v:.3}"))
-}
+use super::fmt;
 
 /// Runs `vts regress`.
 pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
     if a.seeds == 0 {
         anyhow::bail!("--seeds 0; expected at least 1 (3 or more give an interval)");
     }
-    let base = crate::named_config(&a.config)?;
     let only = a.only.as_deref();
     let lib: Vec<_> = vts::evaluate::library(&a.dir)?
         .into_iter()
@@ -61,7 +57,7 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
     let known = known_baseline(&a)?;
     let threads = vts::workers(a.threads);
     let started = std::time::Instant::now();
-    let runs = gate::run(&lib, &base, a.seeds, threads).map_err(|failed| {
+    let runs = gate::run(&lib, &a.config, a.seeds, threads).map_err(|failed| {
         let (path, e) = *failed;
         anyhow::Error::new(e).context(format!("scenario {}", path.display()))
     })?;
@@ -119,7 +115,7 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
         }
     }
     let regressions = baseline(&a, &runs, known.as_ref())?;
-    let real = crate::regress_real(&a.dir.join("real"), &base, only)?;
+    let real = regress_real(&a.dir.join("real"), &a.config, only)?;
     println!(
         "\n{} scenarios on {} seeds, {goals} goals: {} met, {short} short of them as in the \
          baseline, {missed} newly missed; {} regressions against the baseline; {} real cases, \
@@ -146,7 +142,7 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<()> {
 /// settings than the default, or when there is no file.
 fn known_baseline(a: &RegressArgs) -> anyhow::Result<Option<Baseline>> {
     let path = a.dir.join(gate::BASELINE_FILE);
-    if a.update_baseline || a.config != "default" || !path.exists() {
+    if a.update_baseline || !a.config.is_default() || !path.exists() {
         return Ok(None);
     }
     Ok(Some(Baseline::load(&path)?))
@@ -161,10 +157,10 @@ fn baseline(
 ) -> anyhow::Result<usize> {
     let path = a.dir.join(gate::BASELINE_FILE);
     if a.update_baseline {
-        if a.config != "default" {
+        if !a.config.is_default() {
             anyhow::bail!(
                 "--update-baseline with --config {}; the baseline is of the default settings",
-                a.config
+                a.config.label()
             );
         }
         let mut b = if path.exists() {
@@ -182,7 +178,7 @@ fn baseline(
         );
         return Ok(0);
     }
-    if a.config != "default" {
+    if !a.config.is_default() {
         println!("\nregressions not checked: the baseline is of the default settings");
         return Ok(0);
     }
@@ -233,4 +229,60 @@ fn write_baseline(path: &Path, b: &Baseline) -> anyhow::Result<()> {
         },
     )
     .with_context(|| format!("writing {}", path.display()))
+}
+
+/// Runs the real-frame cases of `dir`: (cases run, cases failed).
+fn regress_real(
+    dir: &Path,
+    settings: &vts::settings::Settings,
+    only: Option<&str>,
+) -> anyhow::Result<(usize, usize)> {
+    let cases = vts::real::library(dir)?;
+    let cases: Vec<_> = cases
+        .into_iter()
+        .filter(|(_, c)| only.is_none_or(|o| c.name.contains(o)))
+        .collect();
+    if cases.is_empty() {
+        return Ok((0, 0));
+    }
+    println!(
+        "\n| real case | frame | hands | found | false | missed | |\n|---|---|---|---|---|---|---|"
+    );
+    let (mut run, mut failed) = (0, 0);
+    for (path, case) in &cases {
+        let Some(loaded) = vts::real::load(path, case)? else {
+            println!(
+                "| {} | SKIPPED: {} is absent | | | | | |",
+                case.name,
+                case.folder.display()
+            );
+            continue;
+        };
+        let cfg = settings.over(&case.tracker_config(&settings.base())?)?;
+        let score = loaded
+            .score(cfg)
+            .with_context(|| format!("real case {}", path.display()))?;
+        run += 1;
+        failed += (!score.passed()) as usize;
+        for f in &score.frames {
+            let ok = f.found == f.annotated && f.false_hands == 0;
+            println!(
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                score.name,
+                f.frame,
+                f.annotated,
+                f.found,
+                f.false_hands,
+                f.missed,
+                if ok { "ok" } else { "MISSED" }
+            );
+        }
+        if score.touch_downs > 0 {
+            println!(
+                "| {} | all | touch-downs: {} (expected 0) | | | | MISSED |",
+                score.name, score.touch_downs
+            );
+        }
+    }
+    Ok((run, failed))
 }

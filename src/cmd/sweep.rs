@@ -22,9 +22,8 @@ pub struct SweepArgs {
     /// Kubernetes Indexed Job; overrides `SLURM_ARRAY_TASK_COUNT`).
     #[arg(long)]
     pub shards: Option<u64>,
-    /// Tracker settings laid under the scenario's: `default`, `paper` or a TOML file.
-    #[arg(long, default_value = "default")]
-    pub config: String,
+    #[command(flatten)]
+    pub config: super::ConfigArg,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -68,19 +67,20 @@ pub fn sweep(a: SweepArgs) -> anyhow::Result<bool> {
     };
     let sw = Sweep::load(&path)?;
     let shard = Shard::resolve(a.shard, a.shards, &env)?;
-    let base = crate::named_config(&a.config)?;
-    let writing = crate::writing(a.force)?;
+    let writing = super::writing(a.force)?;
     let runs = shard.map_or(sw.runs, |s| s.runs(sw.runs).count() as u64);
     let what = match shard {
         Some(s) => format!("sweep {} shard {}/{}", sw.name, s.index, s.count),
         None => format!("sweep {}", sw.name),
     };
-    let bar = crate::progress_bar(a.quiet, &what)?;
+    let bar = super::progress_bar(a.quiet, &what)?;
     bar.set_length(runs);
     let threads = vts::workers(a.threads);
     let started = std::time::Instant::now();
-    let r = sweep::run(&sw, &base, shard, &a.out, threads, writing, &|| bar.inc(1))
-        .with_context(|| format!("sweeping {} into {}", path.display(), a.out.display()))?;
+    let r = sweep::run(&sw, &a.config, shard, &a.out, threads, writing, &|| {
+        bar.inc(1)
+    })
+    .with_context(|| format!("sweeping {} into {}", path.display(), a.out.display()))?;
     bar.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
     println!(

@@ -298,11 +298,11 @@ fn flush_lost(outputs: &mut [Output]) -> Result<(), HarnessError> {
 pub fn open_or_wait(
     spec: &SourceSpec,
     options: &source::SourceOptions,
-    base: &TrackerConfig,
+    settings: &crate::settings::Settings,
     reconnect: bool,
     log: &mut dyn FnMut(&str),
 ) -> Result<Option<source::OpenedSource>, HarnessError> {
-    match source::open(spec, options, base) {
+    match source::open(spec, options, settings) {
         Ok(o) => Ok(Some(o)),
         Err(HarnessError::Source(e)) if reconnect && spec.is_camera() && e.is_transient() => {
             log(&format!(
@@ -363,7 +363,7 @@ mod tests {
     fn a_missing_camera_is_waited_for_with_reconnect_and_an_error_without() {
         let spec: SourceSpec = "v4l2:/dev/video-vts-absent".parse().expect("spec");
         let options = source::SourceOptions::default();
-        let base = TrackerConfig::default();
+        let base = crate::settings::Settings::default();
         let mut log = |_: &str| {};
         let e = open_or_wait(&spec, &options, &base, false, &mut log).expect_err("no camera");
         assert!(e.to_string().contains("no camera"), "{e}");
@@ -407,7 +407,7 @@ mod tests {
             threads: 1,
             ..Default::default()
         };
-        let opened = source::open(&spec, &options, &TrackerConfig::default()).expect("open");
+        let opened = source::open(&spec, &options, &Default::default()).expect("open");
         let live = LiveOptions {
             max_frames: Some(12),
             ..Default::default()

@@ -225,17 +225,18 @@ pub fn load_scenario(path: Option<&Path>) -> Result<(Scenario, String), HarnessE
     }
 }
 
-/// Opens `spec`, with the tracker settings `base` under what the source implies.
+/// Opens `spec`, with `settings` laid round what the source implies (a simulated or
+/// replayed scenario's planes and `[tracker]`).
 pub fn open(
     spec: &SourceSpec,
     options: &SourceOptions,
-    base: &TrackerConfig,
+    settings: &crate::settings::Settings,
 ) -> Result<OpenedSource, HarnessError> {
     match spec {
         SourceSpec::Sim { scenario } => {
             let (sc, text) = load_scenario(scenario.as_deref())?;
             let sim = vts_sim::Simulator::new(sc.sim_config(options.threads)?)?;
-            let config = sc.tracker_config(base)?;
+            let config = settings.for_scenario(&sc)?;
             Ok(OpenedSource {
                 source: paced(sim.into_source(), options.timing),
                 config,
@@ -244,14 +245,12 @@ pub fn open(
         }
         SourceSpec::Replay { dir } => {
             let rec = Recording::open(dir)?;
-            let mut config = *base;
+            let (config, _) = settings.for_recording(dir)?;
             let scenario_path = dir.join("scenario.toml");
-            let mut scenario = None;
-            if scenario_path.is_file() {
-                let (sc, text) = load_scenario(Some(&scenario_path))?;
-                config = sc.tracker_config(base)?;
-                scenario = Some((sc, text));
-            }
+            let scenario = match scenario_path.is_file() {
+                true => Some(load_scenario(Some(&scenario_path))?),
+                false => None,
+            };
             Ok(OpenedSource {
                 source: paced(rec.source(), options.timing),
                 config,
@@ -260,12 +259,12 @@ pub fn open(
         }
         SourceSpec::Orbbec { serial } => Ok(OpenedSource {
             source: open_orbbec(serial.clone(), options)?,
-            config: *base,
+            config: settings.plain()?,
             scenario: None,
         }),
         SourceSpec::V4l2 { path } => Ok(OpenedSource {
             source: open_v4l2(path, options)?,
-            config: *base,
+            config: settings.plain()?,
             scenario: None,
         }),
     }
@@ -394,7 +393,7 @@ mod tests {
     #[test]
     fn a_missing_recording_names_its_path() {
         let spec: SourceSpec = "replay:/nonexistent/vts-rec".parse().expect("spec");
-        let e = open(&spec, &SourceOptions::default(), &TrackerConfig::default())
+        let e = open(&spec, &SourceOptions::default(), &Default::default())
             .expect_err("missing")
             .to_string();
         assert!(e.contains("/nonexistent/vts-rec"), "{e}");
@@ -405,7 +404,7 @@ mod tests {
     fn cameras_without_the_driver_say_how_to_get_it() {
         for s in ["orbbec", "v4l2:/dev/video0"] {
             let spec: SourceSpec = s.parse().expect(s);
-            let e = open(&spec, &SourceOptions::default(), &TrackerConfig::default())
+            let e = open(&spec, &SourceOptions::default(), &Default::default())
                 .expect_err(s)
                 .to_string();
             assert!(e.contains("--features driver"), "{e}");

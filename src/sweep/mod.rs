@@ -27,8 +27,8 @@ pub mod table;
 
 use std::path::{Path, PathBuf};
 
+use crate::settings::Settings;
 use vts_camera::output::{Replace, StagedDir};
-use vts_tracker::TrackerConfig;
 
 use crate::metric::METRICS;
 use crate::output::Writing;
@@ -180,9 +180,9 @@ pub struct SweepSummary {
 
 /// One run's row: drawn, simulated, tracked and scored (a run that fails has its error in
 /// the row instead of metrics).
-fn one_run(sweep: &Sweep, base: &TrackerConfig, k: u64) -> Result<Vec<Cell>, HarnessError> {
+fn one_run(sweep: &Sweep, settings: &Settings, k: u64) -> Result<Vec<Cell>, HarnessError> {
     let (values, sc) = sweep.draw(k)?;
-    Ok(match crate::evaluate::evaluate(&sc, base) {
+    Ok(match crate::evaluate::evaluate(&sc, settings) {
         Ok(r) => {
             let m: Vec<Option<f64>> = METRICS
                 .iter()
@@ -201,7 +201,7 @@ fn one_run(sweep: &Sweep, base: &TrackerConfig, k: u64) -> Result<Vec<Cell>, Har
 /// own pool, and a rayon worker that waits steals more runs onto its stack.
 fn run_all(
     sweep: &Sweep,
-    base: &TrackerConfig,
+    settings: &Settings,
     runs: std::ops::Range<u64>,
     threads: usize,
     writing: Writing,
@@ -221,7 +221,7 @@ fn run_all(
                 if k >= runs.end || writing.check_stop().is_err() {
                     break;
                 }
-                let row = one_run(sweep, base, k);
+                let row = one_run(sweep, settings, k);
                 slots.lock().unwrap_or_else(|e| e.into_inner())[(k - runs.start) as usize] =
                     Some(row);
                 progress();
@@ -249,11 +249,11 @@ fn copies(dir: &Path, sweep: &Sweep) -> Result<(), HarnessError> {
     write(&dir.join("base.toml"), sweep.base_text.as_bytes())
 }
 
-/// Runs `sweep` (or its `shard`) with the tracker settings `base` on `threads` workers (0:
+/// Runs `sweep` (or its `shard`) with the tracker settings `settings` on `threads` workers (0:
 /// one per core) and writes its folder (see the module's doc) at `out`.
 pub fn run(
     sweep: &Sweep,
-    base: &TrackerConfig,
+    settings: &Settings,
     shard: Option<Shard>,
     out: &Path,
     threads: usize,
@@ -273,7 +273,7 @@ pub fn run(
         None => out.to_path_buf(),
     };
     let dir = StagedDir::create(&target, writing.replace)?;
-    let rows = run_all(sweep, base, runs.clone(), threads, writing, progress)?;
+    let rows = run_all(sweep, settings, runs.clone(), threads, writing, progress)?;
     let table = Table {
         columns: table::columns(sweep),
         rows,

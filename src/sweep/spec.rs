@@ -221,7 +221,7 @@ impl Sweep {
         }
         let base_scenario = Scenario::parse(&base_text, &base_origin)?;
         let base: toml::Table = toml::from_str(&base_text)
-            .map_err(|e| crate::scenario::toml_error(&base_text, &base_origin, "", &e))?;
+            .map_err(|e| crate::located::toml_error(&base_text, &base_origin, "", &e))?;
         let mut params = Vec::with_capacity(file.param.len());
         for (i, p) in file.param.into_iter().enumerate() {
             let at = format!("[[param]] {} (key = {:?})", i + 1, p.key);
@@ -327,9 +327,9 @@ pub(crate) fn read(path: &Path) -> Result<String, HarnessError> {
 }
 
 fn parse_file(text: &str, path: &Path) -> Result<SweepFile, HarnessError> {
-    crate::scenario::check_finite(text, &path.display().to_string())?;
+    crate::located::check_finite(text, &path.display().to_string())?;
     toml::from_str(text)
-        .map_err(|e| crate::scenario::toml_error(text, &path.display().to_string(), "", &e))
+        .map_err(|e| crate::located::toml_error(text, &path.display().to_string(), "", &e))
 }
 
 /// `name = value, …` of a run's parameters.

@@ -206,7 +206,7 @@ impl SensorModel {
     ) -> Result<(), SimError> {
         let g = inputs.grid;
         if inputs.hits.len() != g.len() {
-            return Err(SimError::Invalid(format!(
+            return Err(SimError::Mismatch(format!(
                 "{} hits for a {}x{} ray grid of {} rays",
                 inputs.hits.len(),
                 g.width(),
@@ -276,7 +276,7 @@ impl SensorModel {
                 .phase_hits
                 .is_some_and(|p| p.iter().any(|h| h.len() != g.len()))
         {
-            return Err(SimError::Invalid(format!(
+            return Err(SimError::Mismatch(format!(
                 "frame {}x{} (or staggered phase images of another size) for a {}x{} ray grid",
                 frame.width(),
                 frame.height(),

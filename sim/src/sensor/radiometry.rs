@@ -121,9 +121,11 @@ impl Radiometry {
         if ok {
             Ok(())
         } else {
-            Err(SimError::Invalid(format!(
-                "radiometry {self:?}; expected positive finite values and 0 < contrast <= 1"
-            )))
+            Err(SimError::invalid(
+                "sensor.radiometry",
+                format!("{self:?}"),
+                "positive finite values and 0 < contrast <= 1",
+            ))
         }
     }
 
