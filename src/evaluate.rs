@@ -167,16 +167,45 @@ pub fn result_of(
 /// and only the truth's hands are kept (scoring reads nothing else), so a run allocates
 /// no per-frame images; [`simulate`] then [`track_frames`] gives the same result.
 pub fn evaluate(sc: &Scenario, settings: &Settings) -> Result<ScenarioResult, HarnessError> {
+    let mut one = evaluate_noise_seeds(sc, settings, &[sc.seed])?;
+    one.pop().ok_or(HarnessError::Interrupted)
+}
+
+/// [`evaluate`] under several realisations of the sensor's noise (`noise_seeds`; the
+/// scene, clutter included, stays as the scenario's `seed` places it), one result each.
+///
+/// The rays of each frame are cast once and measured once per seed
+/// ([`Simulator::remeasure_into`]), each seed's frame tracked by its own tracker: result
+/// `k` is what [`evaluate`] gives with the noise seeded by `noise_seeds[k]`, at a fraction
+/// of the cost of separate runs.
+pub fn evaluate_noise_seeds(
+    sc: &Scenario,
+    settings: &Settings,
+    noise_seeds: &[u64],
+) -> Result<Vec<ScenarioResult>, HarnessError> {
     let cfg = settings.for_scenario(sc)?;
     let mut sim = Simulator::new(sc.sim_config(1)?)?;
+    let Some((&first, others)) = noise_seeds.split_first() else {
+        return Ok(Vec::new());
+    };
+    sim.set_noise_seed(first);
     let profile = sim.config().profile.clone();
-    let mut tracker = Tracker::new(cfg, profile.intrinsics, profile.width, profile.height)?;
     let n = sim.frame_count() as usize;
-    let (mut truth, mut outputs) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut trackers = noise_seeds
+        .iter()
+        .map(|_| Tracker::new(cfg, profile.intrinsics, profile.width, profile.height))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut outputs: Vec<Vec<Output>> = noise_seeds.iter().map(|_| Vec::with_capacity(n)).collect();
+    let mut truth = Vec::with_capacity(n);
     let (mut frame, mut t) = (sim.blank_frame()?, Truth::default());
     for i in 0..n as u64 {
         sim.render_into(i, &mut frame, &mut t)?;
-        outputs.push(tracker.process(&frame)?.clone());
+        outputs[0].push(trackers[0].process(&frame)?.clone());
+        for (k, &seed) in others.iter().enumerate() {
+            sim.remeasure_into(i, seed, &mut frame)?;
+            outputs[k + 1].push(trackers[k + 1].process(&frame)?.clone());
+        }
+        // The hands' truth is the scene's: the same under every noise seed.
         truth.push(Truth {
             frame: t.frame,
             time_s: t.time_s,
@@ -184,7 +213,10 @@ pub fn evaluate(sc: &Scenario, settings: &Settings) -> Result<ScenarioResult, Ha
             ..Truth::default()
         });
     }
-    Ok(score_run(sc, &truth, &outputs, &cfg, &profile))
+    Ok(outputs
+        .iter()
+        .map(|o| score_run(sc, &truth, o, &cfg, &profile))
+        .collect())
 }
 
 /// The `*.toml` files of `dir`, sorted by path.

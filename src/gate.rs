@@ -2,11 +2,13 @@
 //! `[expect]` goals checked against the mean over the seeds (with its 95 % interval), and
 //! each bounded metric compared with a reviewed baseline of earlier means.
 //!
-//! One run is one realisation of the sensor's noise and the room's clutter: a bound checked
-//! on it passes or fails with the draw. Here seed 0 is the scenario's own `seed` and seed
-//! `j > 0` is drawn from it (SplitMix64), so the seeds are the same on every machine and a
-//! change that alters only the draws moves the means by their noise, not by a whole
-//! realisation.
+//! One run is one realisation of the sensor's noise: a bound checked on it passes or fails
+//! with the draw. Here the noise of seed 0 is seeded by the scenario's own `seed` and that
+//! of seed `j > 0` by a seed drawn from it (SplitMix64), so the seeds are the same on every
+//! machine and a change that alters only the draws moves the means by their noise, not by
+//! a whole realisation. The scene (the room's clutter included) is the scenario's, the
+//! same under every seed, so the seeds share each frame's ray cast
+//! ([`evaluate_noise_seeds`]); a sweep varies the scene.
 //!
 //! - A **goal** is met when the mean over the seeds meets its bound; the printed interval is
 //!   the mean's two-sided 95 % Student-t interval over the seeds.
@@ -24,7 +26,7 @@ use crate::settings::Settings;
 use serde::{Deserialize, Serialize};
 
 use crate::bounds::Side;
-use crate::evaluate::{evaluate, ScenarioResult};
+use crate::evaluate::{evaluate_noise_seeds, ScenarioResult};
 use crate::scenario::Scenario;
 use crate::HarnessError;
 
@@ -34,7 +36,7 @@ pub const DEFAULT_SEEDS: usize = 3;
 /// The file holding the baseline, in the library's folder.
 pub const BASELINE_FILE: &str = "baseline.json";
 
-/// Seed `j` of a scenario whose own seed is `seed` (`j = 0`: its own).
+/// Noise seed `j` of a scenario whose own seed is `seed` (`j = 0`: its own).
 pub fn seed(seed: u64, j: usize) -> u64 {
     if j == 0 {
         return seed;
@@ -194,25 +196,20 @@ pub fn run(
 ) -> Result<Vec<Seeded>, Box<(PathBuf, HarnessError)>> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     use std::sync::Mutex;
-    let mut jobs: Vec<(usize, usize)> = (0..lib.len())
-        .flat_map(|i| (0..seeds).map(move |j| (i, j)))
-        .collect();
-    jobs.sort_by(|a, b| lib[b.0].1.duration_s.total_cmp(&lib[a.0].1.duration_s));
-    type Slot = Option<Result<ScenarioResult, HarnessError>>;
-    let slots: Mutex<Vec<Vec<Slot>>> = Mutex::new(
-        (0..lib.len())
-            .map(|_| (0..seeds).map(|_| None).collect())
-            .collect(),
-    );
+    // One job a scenario: its seeds share each frame's ray cast.
+    let mut jobs: Vec<usize> = (0..lib.len()).collect();
+    jobs.sort_by(|&a, &b| lib[b].1.duration_s.total_cmp(&lib[a].1.duration_s));
+    type Slot = Option<Result<Vec<ScenarioResult>, HarnessError>>;
+    let slots: Mutex<Vec<Slot>> = Mutex::new((0..lib.len()).map(|_| None).collect());
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..threads.clamp(1, jobs.len().max(1)) {
             s.spawn(|| {
-                while let Some(&(i, j)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
-                    let mut sc = lib[i].1.clone();
-                    sc.seed = seed(sc.seed, j);
-                    let r = evaluate(&sc, settings);
-                    slots.lock().unwrap_or_else(|e| e.into_inner())[i][j] = Some(r);
+                while let Some(&i) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let sc = &lib[i].1;
+                    let noise: Vec<u64> = (0..seeds).map(|j| seed(sc.seed, j)).collect();
+                    let r = evaluate_noise_seeds(sc, settings, &noise);
+                    slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(r);
                 }
             });
         }
@@ -220,12 +217,10 @@ pub fn run(
     let slots = slots.into_inner().unwrap_or_else(|e| e.into_inner());
     lib.iter()
         .zip(slots)
-        .map(|((path, sc), runs)| {
+        .map(|((path, sc), r)| {
             // Every job fills its slot before the threads end.
-            let results = runs
-                .into_iter()
-                .map(|r| r.unwrap_or(Err(HarnessError::Interrupted)))
-                .collect::<Result<Vec<_>, _>>()
+            let results = r
+                .unwrap_or(Err(HarnessError::Interrupted))
                 .map_err(|e| Box::new((path.clone(), e)))?;
             Ok(Seeded {
                 name: sc.name.clone(),

@@ -65,6 +65,8 @@ pub struct Simulator {
     albedo: Vec<f32>,
     outputs: SensorOutputs,
     pool: rayon::ThreadPool,
+    /// Seeds the sensor's noise: the config's seed unless [`Simulator::set_noise_seed`].
+    noise_seed: u64,
 }
 
 /// A run's length must be more than 0 and at most 3600 s.
@@ -172,6 +174,7 @@ impl Simulator {
             None => None,
         };
         Ok(Self {
+            noise_seed: config.seed,
             config,
             scene,
             caster,
@@ -184,6 +187,51 @@ impl Simulator {
             outputs: SensorOutputs::default(),
             pool,
         })
+    }
+
+    /// Draws the sensor's noise from `seed` instead of the config's seed, from the next
+    /// frame on; the scene (clutter placement) keeps the config's. Frame `i`'s noise is a
+    /// function of (noise seed, `i`, row), so the frames are those of a simulator that
+    /// had been given this noise seed from the start.
+    pub fn set_noise_seed(&mut self, seed: u64) {
+        self.noise_seed = seed;
+    }
+
+    /// Measures frame `i` again with the noise seed `noise_seed`, from the rays the last
+    /// [`Simulator::render_into`] of frame `i` cast: another realisation of the sensor's
+    /// noise over the same scene, without a second ray cast. `frame` gets the bytes (and the
+    /// amplitude) [`Simulator::render_into`] would give after
+    /// [`Simulator::set_noise_seed`]`(noise_seed)`; the truth is the same as frame `i`'s
+    /// but for the sensor's per-pixel flags and σ, which are not returned.
+    pub fn remeasure_into(
+        &mut self,
+        i: u64,
+        noise_seed: u64,
+        frame: &mut DepthFrame,
+    ) -> Result<(), SimError> {
+        let phase_hits = match self.phase_hits.as_slice() {
+            [a, b, c] => Some([a.as_slice(), b.as_slice(), c.as_slice()]),
+            _ => None,
+        };
+        let inputs = SensorInputs {
+            profile: &self.config.profile,
+            grid: self.caster.grid(),
+            hits: &self.hits,
+            albedo: &self.albedo,
+            seed: noise_seed,
+            frame: i,
+            phase_hits,
+            multipath: self.multipath.as_ref().map(|w| (w, &self.caster)),
+        };
+        let (sensor, outputs) = (&self.config.sensor, &mut self.outputs);
+        self.pool
+            .install(|| sensor.measure(&inputs, frame, outputs))?;
+        if matches!(self.config.sensor, SensorModel::Physical(_)) {
+            frame.fill_amplitude(&self.outputs.amplitude)?;
+        }
+        frame.sequence = i;
+        frame.timestamp_s = self.frame_time(i);
+        Ok(())
     }
 
     /// The configuration.
@@ -288,7 +336,7 @@ impl Simulator {
             grid: self.caster.grid(),
             hits: &[],
             albedo: &self.albedo,
-            seed: self.config.seed,
+            seed: self.noise_seed,
             frame: i,
             phase_hits,
             multipath: self.multipath.as_ref().map(|w| (w, &self.caster)),

@@ -175,3 +175,35 @@ fn bad_configurations_are_errors_not_panics() {
         .to_string()
         .contains("position_m"));
 }
+
+/// Another noise seed over the same rays gives the frame a simulator seeded with it gives
+/// (zcam, and a 20 MHz camera with staggered phase images), and a different one.
+#[test]
+fn remeasuring_with_another_noise_seed_is_rendering_with_it() {
+    let physical = |profile: &str, phase_interval_s: Option<f32>| {
+        let mut cfg = reference_config();
+        cfg.profile = SensorProfile::preset(profile).expect("profile");
+        cfg.sensor = vts_sim::sensor::SensorModel::Physical(
+            vts_sim::sensor::Radiometry::for_profile(&cfg.profile),
+        );
+        cfg.phase_interval_s = phase_interval_s;
+        cfg.threads = 1;
+        cfg
+    };
+    for (profile, phases) in [("zcam", None), ("cw20", Some(0.004))] {
+        let mut shared = Simulator::new(physical(profile, phases)).expect("sim");
+        let mut alone = Simulator::new(physical(profile, phases)).expect("sim");
+        alone.set_noise_seed(99);
+        let mut again = shared.blank_frame().expect("frame");
+        for i in (0..shared.frame_count()).step_by(9) {
+            let (first, _) = shared.render(i).expect("frame");
+            shared.remeasure_into(i, 99, &mut again).expect("remeasure");
+            let (want, _) = alone.render(i).expect("frame");
+            assert!(again == want, "{profile} frame {i}: remeasured differs");
+            assert!(
+                first != want,
+                "{profile} frame {i}: the noise seed changes nothing"
+            );
+        }
+    }
+}
