@@ -1,13 +1,14 @@
 //! The `[expect]` keys: one table that parsing, validation, the checks and the printers
 //! all read.
 //!
-//! A key is a metric's name with `_min` or `_max` (which side it bounds). Each row of
-//! [`KEYS`] names the side and the metric ([`crate::metric`]) it bounds; the metric says the
-//! unit, the range a bound may take, whether it needs the scenario's `[interaction]`, and
-//! how to read the measured value from the score. Adding a bound is one row here and a line
-//! in `scenarios/README.md` (a test holds the two together).
+//! A key is a metric's name with `_min` or `_max` (which side it bounds). [`KEYS`] follows
+//! from the metrics table ([`crate::metric`]), whose rows say which sides may be bounded,
+//! the unit, the range a bound may take, whether it needs the scenario's `[interaction]`,
+//! and how to read the measured value from the score. Bounding a metric is `.bounded(…)` on
+//! its row and a line in `scenarios/README.md` (a test holds the two together).
 
 use std::collections::BTreeMap;
+use std::sync::LazyLock;
 
 use serde::{Deserialize, Serialize};
 
@@ -15,14 +16,7 @@ use crate::interact::InteractionScore;
 use crate::metric::{self, Kind, Metric};
 use crate::score::Metrics;
 
-/// Which side of the measured value a bound holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
-    /// The measured value must be at least the bound.
-    Min,
-    /// At most the bound.
-    Max,
-}
+pub use crate::metric::Side;
 
 /// What a bound may be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,44 +66,24 @@ impl Key {
     }
 }
 
-const fn min(key: &'static str, of: &'static Metric) -> Key {
-    Key {
-        key,
-        side: Side::Min,
-        of,
-    }
-}
-
-const fn max(key: &'static str, of: &'static Metric) -> Key {
-    Key {
-        key,
-        side: Side::Max,
-        of,
-    }
-}
-
-/// Every `[expect]` key, in the order checks are made and printed.
-pub static KEYS: &[Key] = &[
-    min("recall_min", &metric::RECALL),
-    min("precision_min", &metric::PRECISION),
-    min("mota_min", &metric::MOTA),
-    min("idf1_min", &metric::IDF1),
-    max("id_switches_max", &metric::ID_SWITCHES),
-    max("tip_error_median_mm_max", &metric::TIP_ERROR_MEDIAN),
-    max("tip_error_p95_mm_max", &metric::TIP_ERROR_P95),
-    min("touch_f1_min", &metric::TOUCH_F1),
-    min("touch_downs_min", &metric::TOUCH_DOWNS),
-    max("touch_downs_max", &metric::TOUCH_DOWNS),
-    max("false_touches_per_min_max", &metric::FALSE_TOUCHES),
-    max("touch_position_error_mm_max", &metric::TOUCH_POSITION_ERROR),
-    max("touch_latency_frames_max", &metric::TOUCH_LATENCY),
-    max("jitter_px_max", &metric::JITTER),
-    max("lag_frames_max", &metric::LAG),
-    min("phone_turn_deg_min", &metric::PHONE_TURN),
-    min("box_drop_mm_min", &metric::BOX_DROP),
-    max("phone_angle_error_rms_deg_max", &metric::PHONE_ANGLE_ERROR),
-    max("box_error_rms_mm_max", &metric::BOX_ERROR),
-];
+/// Every `[expect]` key, in the order checks are made and printed: each metric of
+/// [`metric::METRICS`] on each side its row allows.
+pub static KEYS: LazyLock<Vec<Key>> = LazyLock::new(|| {
+    metric::METRICS
+        .iter()
+        .flat_map(|&of| {
+            of.bounds.iter().map(move |&side| {
+                let suffix = match side {
+                    Side::Min => "_min",
+                    Side::Max => "_max",
+                };
+                // Built once per process: the keys live as long as the table.
+                let key: &'static str = Box::leak(format!("{}{suffix}", of.name).into_boxed_str());
+                Key { key, side, of }
+            })
+        })
+        .collect()
+});
 
 /// The row of `key`, if it is one.
 pub fn lookup(key: &str) -> Option<&'static Key> {
@@ -189,7 +163,7 @@ mod tests {
     #[test]
     fn the_scenario_readme_documents_every_key() {
         let readme = include_str!("../scenarios/README.md");
-        for k in KEYS {
+        for k in KEYS.iter() {
             assert!(
                 readme.contains(&format!("`{}`", k.key)),
                 "scenarios/README.md lacks `{}`",

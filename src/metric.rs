@@ -2,8 +2,10 @@
 //! printers, sweeps' tables and their Parquet schema all read.
 //!
 //! Each row names a metric, says what kind of number it is, its unit, what it measures and
-//! how to read it from a score. Adding a metric is one `static` and one entry of
-//! [`METRICS`] here; a bound on it is one more row of [`crate::bounds::KEYS`]. A value is
+//! how to read it from a score, and which sides an `[expect]` bound may hold it on. Adding a
+//! metric is one `static` and one entry of [`METRICS`] here (and its computation in
+//! [`crate::score`]); bounding it is `.bounded(MIN)` on its row (the keys follow) and a line
+//! of `scenarios/README.md` (a test holds the two together). A value is
 //! `None` where the metric is undefined in a run (no touches, no truth hands, no
 //! `[interaction]`), and a table writes it as empty (CSV) or null (Parquet).
 
@@ -37,10 +39,37 @@ pub struct Metric {
     pub doc: &'static str,
     /// Whether it measures the tracker-driven interaction run (needs `[interaction]`).
     pub interaction: bool,
+    /// The sides an `[expect]` bound may hold it on: each gives the key `NAME_min` or
+    /// `NAME_max` ([`crate::bounds::KEYS`]); none, no key.
+    pub bounds: &'static [Side],
     read: Read,
 }
 
+/// Which side of the measured value a bound holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// The measured value must be at least the bound (the key `NAME_min`).
+    Min,
+    /// At most the bound (`NAME_max`).
+    Max,
+}
+
+/// Bounded from below: the more the better.
+const MIN: &[Side] = &[Side::Min];
+/// Bounded from above: the less the better.
+const MAX: &[Side] = &[Side::Max];
+/// Either way (a count a scenario states exactly).
+const BOTH: &[Side] = &[Side::Min, Side::Max];
+
 impl Metric {
+    /// The metric with `[expect]` keys on `sides`.
+    const fn bounded(self, sides: &'static [Side]) -> Self {
+        Metric {
+            bounds: sides,
+            ..self
+        }
+    }
+
     /// Its value in a run.
     pub fn read(&self, m: &Metrics, interaction: Option<&InteractionScore>) -> Option<f64> {
         (self.read)(m, interaction)
@@ -71,6 +100,7 @@ const fn of(
         unit,
         doc,
         interaction: false,
+        bounds: &[],
         read,
     }
 }
@@ -126,7 +156,8 @@ pub static RECALL: Metric = of(
     "",
     "matched / scored truth hands",
     |m, _| m.recall,
-);
+)
+.bounded(MIN);
 /// Precision.
 pub static PRECISION: Metric = of(
     "precision",
@@ -134,9 +165,10 @@ pub static PRECISION: Metric = of(
     "",
     "matched / measured hands (a false hand lowers it)",
     |m, _| m.precision,
-);
+)
+.bounded(MIN);
 /// MOTA.
-pub static MOTA: Metric = of("mota", Fraction, "", "MOTA", |m, _| m.mota);
+pub static MOTA: Metric = of("mota", Fraction, "", "MOTA", |m, _| m.mota).bounded(MIN);
 /// MOTP.
 pub static MOTP: Metric = of(
     "motp_mm",
@@ -146,11 +178,12 @@ pub static MOTP: Metric = of(
     |m, _| m.motp_mm,
 );
 /// IDF1.
-pub static IDF1: Metric = of("idf1", Fraction, "", "IDF1", |m, _| m.idf1);
+pub static IDF1: Metric = of("idf1", Fraction, "", "IDF1", |m, _| m.idf1).bounded(MIN);
 /// Id switches.
 pub static ID_SWITCHES: Metric = of("id_switches", Count, "", "id switches", |m, _| {
     count(m.id_switches)
-});
+})
+.bounded(MAX);
 /// Median fingertip error.
 pub static TIP_ERROR_MEDIAN: Metric = of(
     "tip_error_median_mm",
@@ -158,7 +191,8 @@ pub static TIP_ERROR_MEDIAN: Metric = of(
     "mm",
     "median measured-fingertip error",
     |m, _| (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.median),
-);
+)
+.bounded(MAX);
 /// 95th-percentile fingertip error.
 pub static TIP_ERROR_P95: Metric = of(
     "tip_error_p95_mm",
@@ -166,7 +200,8 @@ pub static TIP_ERROR_P95: Metric = of(
     "mm",
     "95th-percentile measured-fingertip error",
     |m, _| (m.tip_raw_mm.n > 0).then_some(m.tip_raw_mm.p95),
-);
+)
+.bounded(MAX);
 /// Median pointer error.
 pub static POINTER_ERROR_MEDIAN: Metric = of(
     "pointer_error_median_mm",
@@ -186,7 +221,8 @@ pub static TRUTH_TOUCH_DOWNS: Metric = of(
 /// Tracker touch downs.
 pub static TOUCH_DOWNS: Metric = of("touch_downs", Count, "", "tracker touch downs", |m, _| {
     count(m.touch_downs)
-});
+})
+.bounded(BOTH);
 /// Touch-down recall.
 pub static TOUCH_RECALL: Metric = of(
     "touch_recall",
@@ -204,7 +240,8 @@ pub static TOUCH_PRECISION: Metric = of(
     |m, _| m.touch_precision,
 );
 /// Touch-down F1.
-pub static TOUCH_F1: Metric = of("touch_f1", Fraction, "", "touch-down F1", |m, _| m.touch_f1);
+pub static TOUCH_F1: Metric =
+    of("touch_f1", Fraction, "", "touch-down F1", |m, _| m.touch_f1).bounded(MIN);
 /// False touches per minute.
 pub static FALSE_TOUCHES: Metric = of(
     "false_touches_per_min",
@@ -212,7 +249,8 @@ pub static FALSE_TOUCHES: Metric = of(
     "1/min",
     "unmatched touch downs per minute",
     |m, _| Some(m.false_touches_per_min),
-);
+)
+.bounded(MAX);
 /// Touch-down position error.
 pub static TOUCH_POSITION_ERROR: Metric = of(
     "touch_position_error_mm",
@@ -220,7 +258,8 @@ pub static TOUCH_POSITION_ERROR: Metric = of(
     "mm",
     "median touch-down position error on the plane",
     |m, _| m.touch_position_error_mm,
-);
+)
+.bounded(MAX);
 /// Touch-down latency.
 pub static TOUCH_LATENCY: Metric = of(
     "touch_latency_frames",
@@ -228,11 +267,13 @@ pub static TOUCH_LATENCY: Metric = of(
     "frames",
     "mean touch-down latency (positive: late)",
     |m, _| m.touch_latency_frames,
-);
+)
+.bounded(MAX);
 /// Jitter.
 pub static JITTER: Metric = of("jitter_px", Value, "px", "jitter while still", |m, _| {
     m.jitter_px
-});
+})
+.bounded(MAX);
 /// Lag.
 pub static LAG: Metric = of(
     "lag_frames",
@@ -240,35 +281,40 @@ pub static LAG: Metric = of(
     "frames",
     "lag on fast motion",
     |m, _| m.lag_frames,
-);
+)
+.bounded(MAX);
 /// Phone turn.
 pub static PHONE_TURN: Metric = of_interaction(
     "phone_turn_deg",
     "°",
     "turn of the phone in the tracker-driven run",
     |_, i| i.map(|i| i.tracked.phone_turn_deg as f64),
-);
+)
+.bounded(MIN);
 /// Box drop.
 pub static BOX_DROP: Metric = of_interaction(
     "box_drop_mm",
     "mm",
     "drop of the box's centre in the tracker-driven run (over 100: off the table)",
     |_, i| i.map(|i| i.tracked.box_drop_m as f64 * 1000.0),
-);
+)
+.bounded(MIN);
 /// Phone angle error.
 pub static PHONE_ANGLE_ERROR: Metric = of_interaction(
     "phone_angle_error_rms_deg",
     "°",
     "RMS difference of the phone's angle, tracker- against truth-driven",
     |_, i| i.map(|i| i.phone_angle_error_rms_deg as f64),
-);
+)
+.bounded(MAX);
 /// Box position error.
 pub static BOX_ERROR: Metric = of_interaction(
     "box_error_rms_mm",
     "mm",
     "RMS distance between the two runs' box centres",
     |_, i| i.map(|i| i.box_position_error_rms_mm as f64),
-);
+)
+.bounded(MAX);
 
 /// Every metric, in the order tables list them.
 pub static METRICS: &[&Metric] = &[
