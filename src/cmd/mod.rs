@@ -108,8 +108,14 @@ pub fn fmt(v: Option<f64>) -> String {
 
 /// Every metric of a run (the table of `vts::metric`, less the interaction's), one row each.
 pub fn print_metrics(m: &vts::score::Metrics) {
-    println!("| metric | value | unit |\n|---|---|---|");
+    println!("| metric | what it is | value |\n|---|---|---|");
     for x in vts::metric::METRICS.iter().filter(|x| !x.interaction) {
-        println!("| {} | {} | {} |", x.doc, x.show(x.read(m, None)), x.unit);
+        let v = x.read(m, None);
+        let unit = if v.is_some() && !x.unit.is_empty() {
+            format!(" {}", x.unit)
+        } else {
+            String::new()
+        };
+        println!("| {} | {} | {}{unit} |", x.name, x.doc, x.show(v));
     }
 }

@@ -120,29 +120,7 @@ fn run_loaded(
     if let Some(i) = &r.interaction {
         print_interaction(i);
     }
-    if !r.checks.is_empty() {
-        let ok = r.checks.iter().filter(|c| c.pass).count();
-        println!("\n[expect]: {ok} of {} bounds met", r.checks.len());
-        for c in r.checks.iter().filter(|c| !c.pass) {
-            let (doc, unit) =
-                vts::bounds::lookup(c.key).map_or(("", ""), |k| (k.of.doc, k.of.unit));
-            let unit = if unit.is_empty() {
-                String::new()
-            } else {
-                format!(" {unit}")
-            };
-            println!(
-                "  missed {}: {doc} {} {}{unit}, measured {}",
-                c.key,
-                if c.minimum { "≥" } else { "≤" },
-                c.bound,
-                c.measured
-                    .map_or("nothing (undefined in this run)".into(), |v| format!(
-                        "{v:.3}"
-                    )),
-            );
-        }
-    }
+    print_checks(&r.checks);
     let names: Vec<String> = r
         .files
         .iter()
@@ -196,4 +174,31 @@ fn print_interaction(i: &vts::interact::InteractionScore) {
         i.box_position_error_max_mm,
         if i.outcomes_agree { "agree" } else { "differ" }
     );
+}
+
+/// How many `[expect]` bounds were met, and each missed one with its measured value.
+fn print_checks(checks: &[vts::evaluate::Check]) {
+    if !checks.is_empty() {
+        let ok = checks.iter().filter(|c| c.pass).count();
+        println!("\n[expect]: {ok} of {} bounds met", checks.len());
+        for c in checks.iter().filter(|c| !c.pass) {
+            let (doc, unit) =
+                vts::bounds::lookup(c.key).map_or(("", ""), |k| (k.of.doc, k.of.unit));
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            println!(
+                "  missed {}: {doc} {} {}{unit}, measured {}",
+                c.key,
+                if c.minimum { "≥" } else { "≤" },
+                c.bound,
+                c.measured
+                    .map_or("nothing (undefined in this run)".into(), |v| format!(
+                        "{v:.3}"
+                    )),
+            );
+        }
+    }
 }
