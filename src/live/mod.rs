@@ -385,7 +385,7 @@ mod tests {
                 &spec,
                 &options,
                 None,
-                base,
+                TrackerConfig::default(),
                 &mut [],
                 &stop,
                 &live,

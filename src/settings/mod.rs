@@ -212,3 +212,63 @@ pub fn describe_planes(cfg: &TrackerConfig, from: &PlanesFrom) -> String {
         ),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scenario whose `[tracker]` sets `min_area_px`.
+    fn scenario_with_tracker() -> Scenario {
+        let text = crate::scenario::DEFAULT_SCENARIO
+            .replace("[sensor]", "[tracker]\nmin_area_px = 77\n\n[sensor]");
+        Scenario::parse(&text, "with [tracker]").expect("scenario")
+    }
+
+    #[test]
+    fn the_layers_are_base_then_the_input_then_the_file() {
+        let sc = scenario_with_tracker();
+        // Base, then the scenario's planes and [tracker].
+        let cfg = Settings::default().for_scenario(&sc).expect("default");
+        assert_eq!(cfg.min_area_px, 77);
+        assert_eq!(cfg.touch.touch.offset_mm, 950.0);
+        let paper = Settings::from_arg("paper").expect("paper");
+        let cfg = paper.for_scenario(&sc).expect("paper");
+        assert_eq!(cfg.min_area_px, 77, "the scenario's [tracker] over paper");
+        assert_eq!(cfg.segmentation, TrackerConfig::paper().segmentation);
+        // A file is laid over everything: what the user asks for wins.
+        let dir = tempfile::tempdir().expect("tmp");
+        let file = dir.path().join("mine.toml");
+        std::fs::write(&file, "min_area_px = 50\n").expect("write");
+        let mine = Settings::from_arg(&file.to_string_lossy()).expect("file");
+        let cfg = mine.for_scenario(&sc).expect("file");
+        assert_eq!(cfg.min_area_px, 50);
+        assert_eq!(
+            cfg.touch.touch.offset_mm, 950.0,
+            "the scenario's planes stay"
+        );
+        assert!(!mine.is_default() && !paper.is_default() && Settings::default().is_default());
+        assert_eq!(mine.label(), file.display().to_string());
+        assert_eq!(mine.plain().expect("plain").min_area_px, 50);
+    }
+
+    #[test]
+    fn a_bad_file_is_refused_when_named_with_its_line_and_key() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let file = dir.path().join("bad.toml");
+        std::fs::write(&file, "# mine\n[touch]\nhysteresis_mm = -3\n").expect("write");
+        let e = Settings::from_arg(&file.to_string_lossy())
+            .expect_err("refused")
+            .to_string();
+        assert!(
+            e.contains("bad.toml:3:") && e.contains("hysteresis_mm") && e.contains("expected"),
+            "{e}"
+        );
+        let e = Settings::from_arg("no-such-settings.toml")
+            .expect_err("absent")
+            .to_string();
+        assert!(
+            e.contains("no-such-settings.toml") && e.contains("`default`, `paper`"),
+            "{e}"
+        );
+    }
+}
