@@ -5,6 +5,10 @@ use clap::{Parser, Subcommand};
 
 mod cmd;
 
+/// The exit status of `vts run` and `vts interact` when the run completed and wrote
+/// everything but missed a bound of its `[expect]` (an error exits with 1).
+const MISSED_A_BOUND: i32 = 2;
+
 #[derive(Parser)]
 #[command(
     name = "vts",
@@ -67,9 +71,16 @@ fn main() -> anyhow::Result<()> {
     let command = Cli::parse()
         .command
         .unwrap_or_else(|| Command::Run(Default::default()));
+    let met = |all_met: bool| {
+        if !all_met {
+            // Ran and wrote everything, but missed a bound: 2, apart from errors' 1.
+            std::process::exit(MISSED_A_BOUND);
+        }
+        Ok(())
+    };
     match command {
-        Command::Run(a) => cmd::run::run(a),
-        Command::Interact(a) => cmd::run::interact(a),
+        Command::Run(a) => met(cmd::run::run(a)?),
+        Command::Interact(a) => met(cmd::run::interact(a)?),
         Command::Generate(a) => cmd::generate::generate(a),
         Command::Import { from } => cmd::import::import(from),
         Command::Track(a) => cmd::track::track(a),

@@ -101,7 +101,7 @@ fn a_missed_bound_fails_the_command_after_writing_everything() {
         .expect("run vts");
     let said = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{said}\n{err}");
+    assert_eq!(o.status.code(), Some(2), "{said}\n{err}");
     assert!(said.contains("missed tip_error_median_mm_max"), "{said}");
     assert!(err.contains("bounds of its [expect]"), "{err}");
     assert!(out.join("metrics.json").is_file() && out.join("tracks.jsonl").is_file());

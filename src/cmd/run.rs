@@ -64,14 +64,14 @@ pub struct InteractArgs {
     pub quiet: bool,
 }
 
-/// `vts run`.
-pub fn run(a: RunArgs) -> anyhow::Result<()> {
+/// `vts run`: whether the scenario met every bound of its `[expect]`.
+pub fn run(a: RunArgs) -> anyhow::Result<bool> {
     let loaded = load_scenario(a.scenario.as_deref())?;
     run_loaded(loaded, &a.out, &a.config, a.threads, a.force, a.quiet)
 }
 
 /// `vts interact`: as `vts run`, for a scenario with an `[interaction]`.
-pub fn interact(a: InteractArgs) -> anyhow::Result<()> {
+pub fn interact(a: InteractArgs) -> anyhow::Result<bool> {
     let loaded = load_scenario_or(a.scenario.as_deref(), (INTERACT_SCENARIO, INTERACT_NAME))?;
     if loaded.0.interaction.is_none() {
         anyhow::bail!(
@@ -82,8 +82,8 @@ pub fn interact(a: InteractArgs) -> anyhow::Result<()> {
     run_loaded(loaded, &a.out, &a.config, 0, a.force, a.quiet)
 }
 
-/// Runs a loaded scenario into `out` and prints its metrics and missed bounds; an error
-/// (exit status 1) when it missed one, after everything is written.
+/// Runs a loaded scenario into `out` and prints its metrics and missed bounds; whether it
+/// met every bound (everything is written either way).
 fn run_loaded(
     (sc, text, origin): (Scenario, String, String),
     out: &Path,
@@ -91,7 +91,7 @@ fn run_loaded(
     threads: usize,
     force: bool,
     quiet: bool,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<bool> {
     let writing = writing(force)?;
     let bar = progress_bar(quiet, &format!("running {}", sc.name))?;
     let started = std::time::Instant::now();
@@ -136,8 +136,7 @@ fn run_loaded(
     }
     let missed = r.checks.iter().filter(|c| !c.pass).count();
     if missed > 0 {
-        // Everything is written; the exit status tells a script the scenario failed.
-        anyhow::bail!(
+        eprintln!(
             "`{}` missed {missed} of the {} bounds of its [expect] (listed above); its results \
              are in {}",
             sc.name,
@@ -145,7 +144,7 @@ fn run_loaded(
             out.display()
         );
     }
-    Ok(())
+    Ok(missed == 0)
 }
 
 /// The 3D interaction's outcome, driven by the truth and by the tracker.
