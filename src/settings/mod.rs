@@ -93,11 +93,6 @@ impl Settings {
         }
     }
 
-    /// Only a base, no file.
-    pub fn of_base(base: Base) -> Self {
-        Self { base, file: None }
-    }
-
     /// The base layer.
     pub fn base(&self) -> TrackerConfig {
         self.base.config()
