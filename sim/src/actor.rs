@@ -171,7 +171,7 @@ impl Actor {
                 model.index_tip_world(&world, side),
             ];
         }
-        Ok(Self {
+        let mut actor = Self {
             spec,
             model,
             tracks,
@@ -180,7 +180,23 @@ impl Actor {
             rest_effectors,
             floor_y,
             reached: [true; 2],
-        })
+        };
+        let mut tracks = std::mem::take(&mut actor.tracks);
+        for side in Side::BOTH {
+            tracks[side.index()].limit_speed(|t, e| actor.rest_effector_at(side, e, t));
+        }
+        actor.tracks = tracks;
+        Ok(actor)
+    }
+
+    /// Where `effector` of the `side` hand is at rest at time `t` (camera frame, m).
+    fn rest_effector_at(&self, side: Side, effector: Effector, t: f32) -> Vec3 {
+        let i = match effector {
+            Effector::Palm => 0,
+            Effector::IndexTip => 1,
+        };
+        self.root_at(t)
+            .transform_point3(self.rest_effectors[side.index()][i])
     }
 
     /// Root (pelvis) frame at time `t`: position, heading, sway, walk.
@@ -242,20 +258,21 @@ impl Actor {
             let si = side.index();
             let s = samples[si];
             if s.from.is_none() && s.to.is_none() {
-                // Resting arm: a slight natural bend, no IK.
-                let sign = side.sign();
-                self.local[j.shoulder[si]] *= Quat::from_rotation_z(-sign * 0.06);
-                self.local[j.elbow[si]] = Quat::from_rotation_x(-0.15);
+                let (shoulder, elbow) = resting_arm(self.local[j.shoulder[si]], side);
+                (self.local[j.shoulder[si]], self.local[j.elbow[si]]) = (shoulder, elbow);
                 self.reached[si] = true;
                 continue;
             }
-            let eff_i = match s.effector {
-                Effector::Palm => 0,
-                Effector::IndexTip => 1,
+            let rest_target = |e: Effector| {
+                let i = match e {
+                    Effector::Palm => 0,
+                    Effector::IndexTip => 1,
+                };
+                root.transform_point3(self.rest_effectors[si][i])
             };
-            let rest_target = root.transform_point3(self.rest_effectors[si][eff_i]);
-            let from = s.from.unwrap_or(rest_target);
-            let to = s.to.unwrap_or(rest_target);
+            let (from_effector, effector) = s.effectors;
+            let from = s.from.unwrap_or(rest_target(from_effector));
+            let to = s.to.unwrap_or(rest_target(effector));
             let target = from.lerp(to, s.s);
             let shoulder = Vec3::from(self.world[j.shoulder[si]].translation);
             let reach_dir = (target - shoulder).normalize_or(root_rot * Vec3::Z);
@@ -273,14 +290,26 @@ impl Actor {
                 };
                 hand_rotation(fingers, palm)
             };
-            let q = facing(s.facings.0).slerp(facing(s.facings.1), s.s);
+            let (q_from, q_to) = (facing(s.facings.0), facing(s.facings.1));
+            let q = q_from.slerp(q_to, s.s);
+            // A move that changes the placed point (fingertip to palm, going to rest) blends
+            // the wrist, so the hand starts where the last key left it instead of putting the
+            // palm where the fingertip was.
+            let target = if from_effector == effector {
+                target
+            } else {
+                let offset = |e| m.effector_in_wrist(&self.local, side, e);
+                let wrist_from = from - q_from * offset(from_effector);
+                let wrist_to = to - q_to * offset(effector);
+                wrist_from.lerp(wrist_to, s.s) + q * offset(effector)
+            };
             let pole = root_rot * Vec3::new(side.sign() * 0.6, -1.0, -0.4);
             self.reached[si] = m.reach(
                 &mut self.local,
                 &self.world,
                 side,
                 target,
-                s.effector,
+                effector,
                 q,
                 pole,
             );
@@ -292,4 +321,13 @@ impl Actor {
     pub fn tracks(&self) -> &[HandTrack; 2] {
         &self.tracks
     }
+}
+
+/// A resting arm's shoulder and elbow rotations (a slight natural bend, no IK), from the
+/// shoulder's rotation without it.
+fn resting_arm(shoulder: Quat, side: Side) -> (Quat, Quat) {
+    (
+        shoulder * Quat::from_rotation_z(-side.sign() * 0.06),
+        Quat::from_rotation_x(-0.15),
+    )
 }

@@ -42,6 +42,17 @@ impl Ease {
             Ease::Out => 1.0 - (1.0 - s) * (1.0 - s),
         }
     }
+
+    /// The eased curve's steepest slope (peak speed over mean speed), or `None` for a
+    /// linear move.
+    pub fn peak_rate(self) -> Option<f32> {
+        match self {
+            Ease::Linear => None,
+            // d/ds of s²(3 − 2s) is 6s(1 − s): 1.5 at s = ½.
+            Ease::InOut => Some(1.5),
+            Ease::In | Ease::Out => Some(2.0),
+        }
+    }
 }
 
 /// Which way the hand is turned, in the person's own frame.
@@ -83,8 +94,9 @@ pub struct HandSample {
     pub to: Option<Vec3>,
     /// Eased progress from `from` to `to`, 0–1.
     pub s: f32,
-    /// Effector (of the key being moved to).
-    pub effector: Effector,
+    /// Effectors of the key moved from and the key moved to: the point of the hand each
+    /// key's target places.
+    pub effectors: (Effector, Effector),
     /// Shapes to blend by `s`.
     pub shapes: (HandShape, HandShape),
     /// Facings to blend by `s`.
@@ -103,10 +115,42 @@ impl HandTrack {
         &self.keys
     }
 
-    /// Adds a key, keeping time order (a key at the same time as another goes after it).
+    /// Adds a key, keeping time order (a key at the same time as another goes after it;
+    /// times within [`SAME_TIME_S`] count as the same, so `0.3 + 0.6` is not after `0.9`).
     pub fn push(&mut self, key: HandKey) {
-        let at = self.keys.partition_point(|k| k.t <= key.t);
+        let at = self.keys.partition_point(|k| k.t <= key.t + SAME_TIME_S);
         self.keys.insert(at, key);
+    }
+
+    /// Slows every eased move between two targets down to at most
+    /// [`MAX_FINGERTIP_SPEED_MPS`] at its peak, delaying the keys after it by what it
+    /// lacked: a script that asks a hand to cross the screen between two taps gets the time
+    /// a person needs. Linear moves (a flick, a circle's steps) keep their speed: they are
+    /// the gesture itself.
+    ///
+    /// `rest_at(t, effector)` is where the hand's `effector` is at rest at time `t` (camera
+    /// frame, m), so raising a hand from rest and lowering it are held to the same speed.
+    pub fn limit_speed(&mut self, rest_at: impl Fn(f32, Effector) -> Vec3) {
+        let mut delay = 0.0;
+        for i in 1..self.keys.len() {
+            let (a, b) = (self.keys[i - 1], self.keys[i]);
+            self.keys[i].t += delay;
+            let (from, to) = match (a.target, b.target) {
+                (Some(from), Some(to)) => (from, to),
+                (None, Some(to)) => (rest_at(a.t, b.effector), to),
+                (Some(from), None) => (from, rest_at(b.t, a.effector)),
+                (None, None) => continue,
+            };
+            let Some(peak) = b.ease.peak_rate() else {
+                continue;
+            };
+            let needed = from.distance(to) * peak / MAX_FINGERTIP_SPEED_MPS;
+            let span = self.keys[i].t - self.keys[i - 1].t;
+            if span < needed {
+                self.keys[i].t += needed - span;
+                delay += needed - span;
+            }
+        }
     }
 
     /// The last key at or before `t`, if any.
@@ -120,7 +164,7 @@ impl HandTrack {
             from: None,
             to: None,
             s: 1.0,
-            effector: Effector::Palm,
+            effectors: (Effector::Palm, Effector::Palm),
             shapes: (HandShape::Open, HandShape::Open),
             facings: (Facing::Rest, Facing::Rest),
         };
@@ -128,7 +172,7 @@ impl HandTrack {
             from: k.target,
             to: k.target,
             s: 1.0,
-            effector: k.effector,
+            effectors: (k.effector, k.effector),
             shapes: (k.shape, k.shape),
             facings: (k.facing, k.facing),
         };
@@ -147,7 +191,7 @@ impl HandTrack {
                     from: a.target,
                     to: b.target,
                     s,
-                    effector: b.effector,
+                    effectors: (a.effector, b.effector),
                     shapes: (a.shape, b.shape),
                     facings: (a.facing, b.facing),
                 }
@@ -307,6 +351,15 @@ fn default_shape_s() -> f32 {
 
 /// Time a hand takes to come up from rest to a gesture's first point, s.
 pub const RAISE_S: f32 = 0.5;
+
+/// Peak fingertip speed of a move between gestures, m/s. Fast aimed arm movements peak
+/// at 1–2 m/s (e.g. Flash & Hogan 1985, reaching; Fitts-task pointing), so 2 m/s is a
+/// quick but human transition. A scripted [`Gesture::Flick`] may go faster: it is a
+/// deliberately sudden move.
+pub const MAX_FINGERTIP_SPEED_MPS: f32 = 2.0;
+
+/// Key times closer than this are the same time, s.
+pub const SAME_TIME_S: f32 = 1e-4;
 
 impl Gesture {
     /// The hand the gesture moves.
@@ -593,7 +646,8 @@ impl Gesture {
     }
 }
 
-/// Builds one track per hand (left, right) from gestures, in start order.
+/// Builds one track per hand (left, right) from gestures, in start order (as written: the
+/// person building them holds the moves to a person's speed, [`HandTrack::limit_speed`]).
 pub fn tracks_from_gestures(gestures: &[Gesture]) -> Result<[HandTrack; 2], SimError> {
     let mut order: Vec<&Gesture> = gestures.iter().collect();
     order.sort_by(|a, b| a.start_s().total_cmp(&b.start_s()));
@@ -621,6 +675,37 @@ mod tests {
                 last = v;
             }
         }
+    }
+
+    #[test]
+    fn abutting_gestures_keep_their_order_and_moves_keep_a_persons_speed() {
+        // 0.3 + 0.6 is 0.90000004 in f32: the hover's end must still come before the hold.
+        let hover = Gesture::Hover {
+            hand: Side::Right,
+            at: [-0.25, 0.0, 1.0],
+            start_s: 0.3,
+            duration_s: 0.6,
+        };
+        let hold = Gesture::Hold {
+            hand: Side::Right,
+            at: [0.25, 0.0, 0.92],
+            start_s: 0.9,
+            duration_s: 0.5,
+        };
+        let [_, mut right] = tracks_from_gestures(&[hover, hold]).expect("valid");
+        let zs: Vec<f32> = right
+            .keys()
+            .iter()
+            .filter_map(|k| k.target.map(|p| p.z))
+            .collect();
+        assert_eq!(zs, [1.0, 1.0, 0.92, 0.92]);
+        // 0.5 m from the hover's end to the hold, asked in no time: slowed to 2 m/s at the
+        // peak of the eased move, the hold kept as long as it was.
+        right.limit_speed(|_, _| Vec3::ZERO);
+        let t: Vec<f32> = right.keys().iter().map(|k| k.t).collect();
+        let needed = 0.5f32.hypot(0.08) * 1.5 / MAX_FINGERTIP_SPEED_MPS;
+        assert!((t[3] - t[2] - needed).abs() < 1e-4, "{t:?}");
+        assert!((t[4] - t[3] - 0.5).abs() < 1e-4, "{t:?}");
     }
 
     #[test]
