@@ -149,6 +149,15 @@ pub static FALSE_HANDS: Metric = of(
     "reported hands no truth hand matched",
     |m, _| count(m.false_positives),
 );
+/// False hands per minute.
+pub static FALSE_HANDS_PER_MIN: Metric = of(
+    "false_hands_per_min",
+    Value,
+    "1/min",
+    "reported hands no truth hand matched, per minute (a hand in one frame counts once)",
+    |m, _| Some(m.false_hands_per_min),
+)
+.bounded(MAX);
 /// Recall.
 pub static RECALL: Metric = of(
     "recall",
@@ -183,6 +192,15 @@ pub static IDF1: Metric = of("idf1", Fraction, "", "IDF1", |m, _| m.idf1).bounde
 pub static ID_SWITCHES: Metric = of("id_switches", Count, "", "id switches", |m, _| {
     count(m.id_switches)
 })
+.bounded(MAX);
+/// Track fragmentation.
+pub static IDS_PER_HAND: Metric = of(
+    "ids_per_hand",
+    Value,
+    "",
+    "track ids per truth hand (1: one id for as long as it was in view)",
+    |m, _| m.ids_per_hand,
+)
 .bounded(MAX);
 /// Median fingertip error.
 pub static TIP_ERROR_MEDIAN: Metric = of(
@@ -223,6 +241,55 @@ pub static TOUCH_DOWNS: Metric = of("touch_downs", Count, "", "tracker touch dow
     count(m.touch_downs)
 })
 .bounded(BOTH);
+/// Touch downs by the left hand.
+pub static TOUCH_DOWNS_LEFT: Metric = of(
+    "touch_downs_left",
+    Count,
+    "",
+    "tracker touch downs by the user's left hand",
+    |m, _| count(m.touch_downs_left),
+)
+.bounded(BOTH);
+/// Touch downs by the right hand.
+pub static TOUCH_DOWNS_RIGHT: Metric = of(
+    "touch_downs_right",
+    Count,
+    "",
+    "tracker touch downs by the user's right hand",
+    |m, _| count(m.touch_downs_right),
+)
+.bounded(BOTH);
+/// Touch downs given to the wrong hand.
+pub static TOUCH_WRONG_HAND: Metric = of(
+    "touch_wrong_hand",
+    Count,
+    "",
+    "matched touch downs given to the other hand than the truth's",
+    |m, _| count(m.touch_wrong_hand),
+)
+.bounded(MAX);
+/// Truth clicks.
+pub static TRUTH_CLICKS: Metric = of(
+    "truth_clicks",
+    Count,
+    "",
+    "taps in the truth (touch up within the click time)",
+    |m, _| count(m.truth_clicks),
+);
+/// Tracker clicks.
+pub static CLICKS: Metric = of("clicks", Count, "", "tracker clicks", |m, _| {
+    count(m.clicks)
+})
+.bounded(BOTH);
+/// Clicks that match a truth tap.
+pub static CLICKS_MATCHED: Metric = of(
+    "clicks_matched",
+    Count,
+    "",
+    "tracker clicks that match a truth tap",
+    |m, _| count(m.clicks_matched),
+)
+.bounded(MIN);
 /// Touch-down recall.
 pub static TOUCH_RECALL: Metric = of(
     "touch_recall",
@@ -322,17 +389,25 @@ pub static METRICS: &[&Metric] = &[
     &TRUTH_HANDS,
     &MISSES,
     &FALSE_HANDS,
+    &FALSE_HANDS_PER_MIN,
     &RECALL,
     &PRECISION,
     &MOTA,
     &MOTP,
     &IDF1,
     &ID_SWITCHES,
+    &IDS_PER_HAND,
     &TIP_ERROR_MEDIAN,
     &TIP_ERROR_P95,
     &POINTER_ERROR_MEDIAN,
     &TRUTH_TOUCH_DOWNS,
     &TOUCH_DOWNS,
+    &TOUCH_DOWNS_LEFT,
+    &TOUCH_DOWNS_RIGHT,
+    &TOUCH_WRONG_HAND,
+    &TRUTH_CLICKS,
+    &CLICKS,
+    &CLICKS_MATCHED,
     &TOUCH_RECALL,
     &TOUCH_PRECISION,
     &TOUCH_F1,

@@ -24,6 +24,14 @@
 //!   ±`touch_window` frames; precision, recall, F1, mean latency (tracker − truth, frames),
 //!   unmatched tracker downs per minute, and the median distance on the touch plane between
 //!   the event's position and the truth fingertip at its crossing (mm, screen axes).
+//!   Touch downs by the hand the tracker gave them to, and the matched ones it gave to the
+//!   other hand than the truth's.
+//! - Clicks in the truth: a touch down whose touch up (back through the plane) follows
+//!   within the tracker's `click_max_s`; tracker clicks are matched to them once each,
+//!   within `touch_window` frames of the touch up.
+//! - False hands per minute: the false positives over the scored time; ids per hand: the
+//!   distinct track ids ever matched to a truth hand, averaged over the hands that were
+//!   matched at all (1: one id the whole time).
 //! - Jitter: RMS frame-to-frame motion of the pointer (px) while the truth fingertip moves
 //!   less than `still_mm` between frames (same truth hand, same track, both frames matched).
 //! - Lag: the shift `s` (frames, searched in steps of 0.05, the truth interpolated linearly
@@ -34,7 +42,7 @@ use serde::{Deserialize, Serialize};
 use vts_sim::{Side as TruthSide, Truth};
 use vts_tracker::assoc::{assign, MAX};
 use vts_tracker::touch::ScreenMap;
-use vts_tracker::{EventKind, Output, TrackerConfig};
+use vts_tracker::{EventKind, Output, Side as TrackerSide, TrackerConfig};
 
 /// Scoring settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -150,12 +158,29 @@ pub struct Metrics {
     pub touch_latency_frames: Option<f64>,
     /// Unmatched tracker touch downs per minute.
     pub false_touches_per_min: f64,
+    /// Tracker touch downs the tracker gave to the user's left hand.
+    pub touch_downs_left: usize,
+    /// Tracker touch downs it gave to the right hand.
+    pub touch_downs_right: usize,
+    /// Matched touch downs the tracker gave to the other hand than the truth's.
+    pub touch_wrong_hand: usize,
+    /// Clicks in the truth: a touch down whose touch up follows within the tracker's
+    /// `click_max_s`.
+    pub truth_clicks: usize,
+    /// Clicks the tracker reported.
+    pub clicks: usize,
+    /// Tracker clicks within `touch_window` frames of a truth click's touch up, one each.
+    pub clicks_matched: usize,
     /// Median distance on the touch plane between a matched touch down and the truth, mm.
     pub touch_position_error_mm: Option<f64>,
     /// RMS pointer motion while the truth is still, px.
     pub jitter_px: Option<f64>,
     /// Frame pairs the jitter is over.
     pub jitter_samples: usize,
+    /// Reported hands no truth hand matched, per minute.
+    pub false_hands_per_min: f64,
+    /// Track ids per scored truth hand (1: one id for as long as it was in view).
+    pub ids_per_hand: Option<f64>,
     /// Lag of the pointer behind fast truth motion, frames.
     pub lag_frames: Option<f64>,
     /// Fast frames the lag is over.
@@ -328,13 +353,121 @@ pub fn score(
     if m.truth_hands + hyps > 0 {
         m.idf1 = Some(2.0 * idtp as f64 / (m.truth_hands + hyps) as f64);
     }
+    let minutes = m.frames as f64 / fps.max(1e-3) as f64 / 60.0;
+    m.false_hands_per_min = per_minute(m.false_positives, minutes);
+    let hands: Vec<usize> = (0..2)
+        .map(|s| id_pairs.iter().filter(|((side, _), _)| *side == s).count())
+        .filter(|&n| n > 0)
+        .collect();
+    m.ids_per_hand =
+        (!hands.is_empty()).then(|| hands.iter().sum::<usize>() as f64 / hands.len() as f64);
     m.tip_raw_mm = ErrorStats::of(&mut raw_mm);
     m.tip_raw_px = ErrorStats::of(&mut raw_px);
     m.tip_filtered_mm = ErrorStats::of(&mut fil_mm);
     m.tip_filtered_px = ErrorStats::of(&mut fil_px);
     touch_metrics(&mut m, truth, outputs, screen, fps, cfg);
+    click_metrics(
+        &mut m,
+        truth,
+        outputs,
+        tracker.touch.click_max_s as f64 * fps as f64,
+        cfg,
+    );
     jitter_and_lag(&mut m, &samples, fps, cfg);
     m
+}
+
+fn per_minute(n: usize, minutes: f64) -> f64 {
+    if minutes > 0.0 {
+        n as f64 / minutes
+    } else {
+        0.0
+    }
+}
+
+fn side_index_of(s: TrackerSide) -> usize {
+    match s {
+        TrackerSide::Left => 0,
+        TrackerSide::Right => 1,
+    }
+}
+
+/// A truth fingertip crossing the touch plane: down (through it) or up (back out).
+#[derive(Debug, Clone, Copy)]
+struct Crossing {
+    frame: u64,
+    side: usize,
+    down: bool,
+    fingertip_mm: [f32; 3],
+}
+
+/// Every truth crossing of the touch plane, in frame order.
+fn truth_crossings(truth: &[Truth]) -> Vec<Crossing> {
+    let mut out = vec![];
+    let mut prev: [Option<f32>; 2] = [None; 2];
+    for (fi, t) in truth.iter().enumerate() {
+        for h in &t.hands {
+            let s = side_index(h.side);
+            let Some(&d) = h.plane_distance_m.get(1) else {
+                continue;
+            };
+            if let Some(p) = prev[s] {
+                if (p >= 0.0) != (d >= 0.0) {
+                    out.push(Crossing {
+                        frame: fi as u64,
+                        side: s,
+                        down: d < 0.0,
+                        fingertip_mm: mm(h.fingertip_m),
+                    });
+                }
+            }
+            prev[s] = Some(d);
+        }
+    }
+    out
+}
+
+/// Clicks: truth taps (down, then up within `click_frames`) against the tracker's clicks,
+/// each matched once within `touch_window` frames of the tap's touch up.
+fn click_metrics(
+    m: &mut Metrics,
+    truth: &[Truth],
+    outputs: &[Output],
+    click_frames: f64,
+    cfg: &ScoreConfig,
+) {
+    let crossings = truth_crossings(truth);
+    let mut taps = vec![];
+    for (i, c) in crossings.iter().enumerate() {
+        if !c.down {
+            continue;
+        }
+        let up = crossings[i + 1..]
+            .iter()
+            .find(|u| u.side == c.side && !u.down);
+        if let Some(u) = up {
+            if (u.frame - c.frame) as f64 <= click_frames {
+                taps.push(u.frame);
+            }
+        }
+    }
+    let first = outputs.first().map_or(0, |o| o.frame);
+    let clicks: Vec<u64> = outputs
+        .iter()
+        .flat_map(|o| o.events.iter().filter(|e| e.kind == EventKind::Click))
+        .map(|e| e.frame.saturating_sub(first))
+        .collect();
+    let mut used = vec![false; clicks.len()];
+    for up in &taps {
+        let hit =
+            (0..clicks.len()).find(|&k| !used[k] && clicks[k].abs_diff(*up) <= cfg.touch_window);
+        if let Some(k) = hit {
+            used[k] = true;
+            m.clicks_matched += 1;
+        }
+    }
+    m.truth_clicks = taps.len();
+    m.clicks = clicks.len();
 }
 
 fn touch_metrics(
@@ -345,21 +478,11 @@ fn touch_metrics(
     fps: f32,
     cfg: &ScoreConfig,
 ) {
-    // Truth downs: (frame, the fingertip on the plane).
-    let mut downs = vec![];
-    let mut prev: [Option<f32>; 2] = [None; 2];
-    for (fi, t) in truth.iter().enumerate() {
-        for h in &t.hands {
-            let s = side_index(h.side);
-            let Some(&d) = h.plane_distance_m.get(1) else {
-                continue;
-            };
-            if prev[s].is_some_and(|p| p >= 0.0) && d < 0.0 {
-                downs.push((fi as u64, screen.map(mm(h.fingertip_m)).0));
-            }
-            prev[s] = Some(d);
-        }
-    }
+    let downs: Vec<_> = truth_crossings(truth)
+        .into_iter()
+        .filter(|c| c.down)
+        .map(|c| (c.frame, c.side, screen.map(c.fingertip_mm).0))
+        .collect();
     let events: Vec<_> = outputs
         .iter()
         .flat_map(|o| o.events.iter().filter(|e| e.kind == EventKind::TouchDown))
@@ -367,7 +490,7 @@ fn touch_metrics(
     let first = outputs.first().map_or(0, |o| o.frame);
     let mut used = vec![false; events.len()];
     let (mut latency, mut pos_err) = (vec![], vec![]);
-    for (tf, tp) in &downs {
+    for (tf, side, tp) in &downs {
         let hit = events.iter().enumerate().find(|(k, e)| {
             !used[*k] && (e.frame.saturating_sub(first)).abs_diff(*tf) <= cfg.touch_window
         });
@@ -375,8 +498,16 @@ fn touch_metrics(
             used[k] = true;
             latency.push(e.frame.saturating_sub(first) as f64 - *tf as f64);
             pos_err.push(dist2(e.plane_mm, *tp));
+            if side_index_of(e.side) != *side {
+                m.touch_wrong_hand += 1;
+            }
         }
     }
+    m.touch_downs_left = events
+        .iter()
+        .filter(|e| e.side == TrackerSide::Left)
+        .count();
+    m.touch_downs_right = events.len() - m.touch_downs_left;
     m.truth_touch_downs = downs.len();
     m.touch_downs = events.len();
     m.touch_matched = latency.len();
@@ -390,11 +521,7 @@ fn touch_metrics(
     m.touch_latency_frames =
         (!latency.is_empty()).then(|| latency.iter().sum::<f64>() / latency.len() as f64);
     let minutes = m.frames as f64 / fps.max(1e-3) as f64 / 60.0;
-    m.false_touches_per_min = if minutes > 0.0 {
-        (m.touch_downs - m.touch_matched) as f64 / minutes
-    } else {
-        0.0
-    };
+    m.false_touches_per_min = per_minute(m.touch_downs - m.touch_matched, minutes);
     m.touch_position_error_mm = (!pos_err.is_empty()).then(|| ErrorStats::of(&mut pos_err).median);
 }
 

@@ -39,8 +39,9 @@ fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() 
     let hand = PointCloud::read_ply(&out).expect("read");
     assert_eq!(hand.len(), n);
     assert!(n > 100, "{n} hand points");
-    // Every hand point lies within 25 cm of a true palm or fingertip of this frame (a hand
-    // with its fingers and some forearm), and most within 12 cm.
+    // Every hand point lies within 30 cm of a true palm or fingertip of this frame (a hand
+    // with its fingers and at most its forearm, 26 cm on the simulated body: at this frame
+    // the arm points at the camera, pushing through the touch plane), and most within 12 cm.
     let anchors: Vec<[f32; 3]> = truth[30]
         .hands
         .iter()
@@ -54,7 +55,7 @@ fn the_hand_cloud_surrounds_the_true_hand_and_the_full_cloud_has_every_sample() 
     };
     let dists: Vec<f32> = hand.points.iter().map(near).collect();
     assert!(
-        dists.iter().all(|&d| d < 0.25),
+        dists.iter().all(|&d| d < 0.30),
         "max {}",
         dists.iter().fold(0.0f32, |a, &b| a.max(b))
     );

@@ -305,7 +305,7 @@ fn fuzz_tracker_settings() {
     let frame = rec.frame(rec.len() / 2).expect("frame");
     let m = rec.meta().clone();
     let settings = [
-        "max_hands = 2\nmedian = \"5x5\"\nsegmentation = \"x_depth\"\nmin_area_px = 20\ntip_band_mm = 15.0\n[key]\nnear_mm = 400.0\nfar_mm = 1800.0\nroi = { x = 10, y = 10, width = 300, height = 200 }\n[association]\ngate_mm = 150.0\nmax_missed = 5\n[touch]\nhysteresis_mm = 5.0\ndebounce_frames = 2\npre_push_mm = 30.0\nclick_max_s = 1.0\nhover = { normal = [0.0, 0.0, 1.0], offset_mm = 1050.0 }\ntouch = { normal = [0.0, 0.0, 1.0], offset_mm = 950.0 }\n[touch.screen]\nwidth_mm = 400.0\nheight_mm = 300.0\ncentre_mm = [0.0, 0.0]\n",
+        "max_hands = 2\nmedian = \"5x5\"\nsegmentation = \"x_depth\"\nmin_area_px = 20\ntip_band_mm = 15.0\n[key]\nnear_mm = 400.0\nfar_mm = 1800.0\nroi = { x = 10, y = 10, width = 300, height = 200 }\n[association]\ngate_mm = 150.0\ncoast_s = 0.5\n[touch]\nhysteresis_mm = 5.0\ndebounce_frames = 2\npre_push_mm = 30.0\nclick_max_s = 1.0\nhover = { normal = [0.0, 0.0, 1.0], offset_mm = 1050.0 }\ntouch = { normal = [0.0, 0.0, 1.0], offset_mm = 950.0 }\n[touch.screen]\nwidth_mm = 400.0\nheight_mm = 300.0\ncentre_mm = [0.0, 0.0]\n",
         "[filter]\nkind = \"kalman\"\nmeasurement_var = 4.0\nprocess = { type = \"diagonal\", q_pos = 1.0, q_vel = 10.0 }\n",
         "[filter]\nkind = \"one_euro\"\nmin_cutoff_hz = 1.0\nbeta = 0.01\nd_cutoff_hz = 1.0\n",
         "[filter]\nkind = \"imm\"\ncalm_sigma = 100.0\nagile_sigma = 3000.0\nmeasurement_var = 4.0\nswitch_prob = 0.05\n[depth_step]\nseed_margin_mm = 40.0\nstep_mm = 40.0\nband_mm = 130.0\nextent_mm = 180.0\nmax_cut = 0.3\n",

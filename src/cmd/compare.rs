@@ -30,6 +30,7 @@ static COMPARED: &[&Metric] = &[
     &metric::PRECISION,
     &metric::IDF1,
     &metric::ID_SWITCHES,
+    &metric::IDS_PER_HAND,
     &metric::TIP_ERROR_MEDIAN,
     &metric::TOUCH_F1,
     &metric::FALSE_TOUCHES,

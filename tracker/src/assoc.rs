@@ -1,13 +1,15 @@
 //! Association: which measured hand continues which track.
 //!
-//! Each track's filter predicts where its fingertip will be; measurements are assigned to
-//! tracks by the exhaustive least-cost assignment (at most 8 × 8, so exhaustive is cheap)
-//! that first matches as many pairs as possible within the gate and then minimises the sum
-//! of image distances. Unmatched measurements start new tracks while there is room; a track
-//! without a measurement coasts and is dropped after `max_missed` frames. Two hands that
-//! cross keep their ids because each is matched to its own prediction, not to the nearest
-//! last position.
-
+//! Each track's filter predicts where its fingertip will be. A measurement may continue a
+//! track when it lies within the track's gate around that prediction: `gate_mm` at the
+//! measurement's depth, widened by `gate_growth_mm_per_s` for every second the track has
+//! gone without a measurement, so a hand lost for a while is found again where it can have
+//! got to since ([`Gate`]). Measurements go first to confirmed tracks, then to tentative
+//! ones ([`associate`]): a fragment that appeared while a hand was hidden never takes the
+//! hand's measurement from its own track. Within each stage the exhaustive least-cost
+//! assignment (at most 8 × 8, so exhaustive is cheap) first matches as many pairs as
+//! possible and then minimises the sum of image distances, so two hands that cross keep
+//! their ids: each is matched to its own prediction, not to the nearest last position.
 /// Most tracks and measurements handled at once.
 pub const MAX: usize = 8;
 
@@ -33,6 +35,97 @@ pub fn assign(
         &mut best,
     );
     best.0
+}
+
+/// One track's gate this frame: a capsule of `radius_mm` around the path from where the
+/// track was last estimated to where its filter predicts it now. A hand that stopped while
+/// hidden is found where it was, one that went on where it went; and a filter that took a
+/// noisy jump for a velocity does not lose the hand that stayed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gate {
+    /// The track's estimate at its last measurement, pixels.
+    pub last_px: [f32; 2],
+    /// The predicted fingertip, pixels.
+    pub predicted_px: [f32; 2],
+    /// The gate's radius, mm at the measurement's depth.
+    pub radius_mm: f32,
+    /// Confirmed tracks are matched before tentative ones.
+    pub confirmed: bool,
+}
+
+impl Gate {
+    /// The gate of a track last estimated at `last_px`, predicted at `predicted_px`, lost
+    /// for `lost_s` seconds (0: measured last frame).
+    pub fn new(
+        last_px: [f32; 2],
+        predicted_px: [f32; 2],
+        cfg: &crate::config::AssocConfig,
+        lost_s: f32,
+        confirmed: bool,
+    ) -> Self {
+        Self {
+            last_px,
+            predicted_px,
+            radius_mm: cfg.gate_mm + cfg.gate_growth_mm_per_s * lost_s,
+            confirmed,
+        }
+    }
+
+    /// Distance from `p` to the gate's path, pixels.
+    pub fn distance_px(&self, p: [f32; 2]) -> f32 {
+        let (a, b) = (self.last_px, self.predicted_px);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = dx * dx + dy * dy;
+        let s = if len2 > 0.0 {
+            (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (qx, qy) = (a[0] + s * dx, a[1] + s * dy);
+        ((p[0] - qx).powi(2) + (p[1] - qy).powi(2)).sqrt()
+    }
+}
+
+/// A measured fingertip: pixels, and mm per pixel at its depth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Candidate {
+    /// Fingertip, pixels.
+    pub tip_px: [f32; 2],
+    /// The image scale at the fingertip's depth, mm per pixel.
+    pub mm_per_px: f32,
+}
+
+/// Matches candidates to gated tracks: confirmed tracks first, then tentative ones with
+/// what is left. `result[t] = Some(m)`: track `t` continues with candidate `m`.
+pub fn associate(gates: &[Gate], candidates: &[Candidate]) -> [Option<usize>; MAX] {
+    let (nt, nm) = (gates.len().min(MAX), candidates.len().min(MAX));
+    let mut result = [None; MAX];
+    let mut taken = [false; MAX];
+    for confirmed in [true, false] {
+        let mut cost = [[None; MAX]; MAX];
+        for (ti, g) in gates[..nt].iter().enumerate() {
+            if g.confirmed != confirmed {
+                continue;
+            }
+            for (mi, c) in candidates[..nm].iter().enumerate() {
+                if taken[mi] {
+                    continue;
+                }
+                let d = g.distance_px(c.tip_px);
+                if d * c.mm_per_px <= g.radius_mm {
+                    cost[ti][mi] = Some(d);
+                }
+            }
+        }
+        let stage = assign(&cost, nt, nm);
+        for (ti, m) in stage[..nt].iter().enumerate() {
+            if let Some(mi) = *m {
+                result[ti] = Some(mi);
+                taken[mi] = true;
+            }
+        }
+    }
+    result
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -112,5 +205,32 @@ mod tests {
         let a = assign(&cost, 2, 2);
         assert_eq!((a[0], a[1]), (Some(1), Some(0)));
         assert_eq!(assign(&[[None; MAX]; MAX], 3, 3)[..3], [None, None, None]);
+    }
+
+    #[test]
+    fn a_confirmed_track_takes_its_hand_before_a_fragment_and_a_lost_track_widens_its_gate() {
+        let cfg = crate::config::AssocConfig::default();
+        let at = |x: f32| Candidate {
+            tip_px: [x, 0.0],
+            mm_per_px: 1.0,
+        };
+        // The tentative track sits right on the measurement, the confirmed one 100 mm off:
+        // the confirmed track still gets it.
+        let still = |x: f32, lost_s: f32, confirmed: bool| {
+            Gate::new([x, 0.0], [x, 0.0], &cfg, lost_s, confirmed)
+        };
+        let gates = [still(0.0, 0.0, false), still(100.0, 0.0, true)];
+        let a = associate(&gates, &[at(0.0)]);
+        assert_eq!((a[0], a[1]), (None, Some(0)));
+        // 300 mm from the prediction: outside a fresh gate, inside one lost for 0.2 s.
+        assert_eq!(associate(&[still(0.0, 0.0, true)], &[at(300.0)])[0], None);
+        let lost = still(0.0, 0.2, true);
+        assert!(lost.radius_mm >= 300.0, "{lost:?}");
+        assert_eq!(associate(&[lost], &[at(300.0)])[0], Some(0));
+        // A prediction that ran off 500 mm still finds the hand where it was last.
+        let ran_off = Gate::new([0.0, 0.0], [500.0, 0.0], &cfg, 0.0, true);
+        assert_eq!(ran_off.distance_px([0.0, 0.0]), 0.0);
+        assert_eq!(ran_off.distance_px([250.0, 30.0]), 30.0);
+        assert_eq!(ran_off.distance_px([540.0, 30.0]), 50.0);
     }
 }

@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::filter::{FilterConfig, KalmanConfig, ProcessNoise};
+use crate::filter::{DepthFilterConfig, FilterConfig, KalmanConfig, ProcessNoise};
 use crate::keying::Roi;
 use crate::median::MedianSize;
 use crate::segment::{DepthStepConfig, SegmentMethod, SurfaceBandConfig, XDepthConfig};
@@ -38,8 +38,13 @@ pub struct AssocConfig {
     /// Largest distance between a track's prediction and a measurement, mm (at the
     /// measurement's depth).
     pub gate_mm: f32,
-    /// Frames a track survives without a measurement.
-    pub max_missed: u32,
+    /// How fast a lost track's gate widens, mm/s: about a hand's peak speed in a quick
+    /// reach (1–2 m/s), so the hand is found again wherever it can have moved.
+    pub gate_growth_mm_per_s: f32,
+    /// Longest a confirmed track coasts on its prediction without a measurement, s; a hand
+    /// seen again within it keeps its id (occlusion, a noisy frame, a fingertip dropping
+    /// out). Then `left` is sent, and its id is never used again.
+    pub coast_s: f32,
     /// Frames in a row a new track must be measured in before it is reported and
     /// `entered` is sent (1: at once). A track that misses a frame before that is dropped:
     /// a one-frame fragment never becomes a hand. Tracks already confirmed are not delayed.
@@ -50,7 +55,8 @@ impl Default for AssocConfig {
     fn default() -> Self {
         Self {
             gate_mm: 150.0,
-            max_missed: 5,
+            gate_growth_mm_per_s: 2000.0,
+            coast_s: 0.5,
             confirm_frames: 2,
         }
     }
@@ -88,6 +94,8 @@ pub struct TrackerConfig {
     pub association: AssocConfig,
     /// The position filter.
     pub filter: FilterConfig,
+    /// The fingertip-depth filter the touch test reads.
+    pub depth_filter: DepthFilterConfig,
     /// Touch planes and the touch screen.
     pub touch: TouchConfig,
 }
@@ -107,6 +115,7 @@ impl Default for TrackerConfig {
             min_reflectivity: 0.1,
             association: AssocConfig::default(),
             filter: FilterConfig::default(),
+            depth_filter: DepthFilterConfig::default(),
             touch: TouchConfig::default(),
         }
     }
@@ -220,6 +229,26 @@ impl TrackerConfig {
         Ok(())
     }
 
+    fn validate_depth_filter(&self) -> Result<(), TrackerError> {
+        let d = &self.depth_filter;
+        positive("depth_filter.accel_sigma_mm_s2", d.accel_sigma_mm_s2)?;
+        positive("depth_filter.initial_noise_mm", d.initial_noise_mm)?;
+        positive("depth_filter.min_noise_mm", d.min_noise_mm)?;
+        positive(
+            "depth_filter.initial_speed_sd_mm_s",
+            d.initial_speed_sd_mm_s,
+        )?;
+        let max = crate::filter::depth::MAX_NOISE_WINDOW as u32;
+        if !(3..=max).contains(&d.noise_window) {
+            return Err(TrackerError::Config {
+                key: "depth_filter.noise_window",
+                value: d.noise_window.to_string(),
+                expected: "3 to 32 frames",
+            });
+        }
+        Ok(())
+    }
+
     /// Checks every value; the error names the key.
     pub fn validate(&self) -> Result<(), TrackerError> {
         if !(1..=8).contains(&self.max_hands) {
@@ -293,6 +322,22 @@ impl TrackerConfig {
         positive("tip_band_mm", self.tip_band_mm)?;
         fraction("min_reflectivity", self.min_reflectivity)?;
         positive("association.gate_mm", self.association.gate_mm)?;
+        let a = &self.association;
+        if !(0.0..=MAX_SETTING).contains(&a.gate_growth_mm_per_s) {
+            return Err(TrackerError::Config {
+                key: "association.gate_growth_mm_per_s",
+                value: a.gate_growth_mm_per_s.to_string(),
+                expected: "0 to 1e6 mm/s",
+            });
+        }
+        if !(0.0..=10.0).contains(&a.coast_s) {
+            return Err(TrackerError::Config {
+                key: "association.coast_s",
+                value: a.coast_s.to_string(),
+                expected: "0 to 10 s",
+            });
+        }
+        self.validate_depth_filter()?;
         if !(1..=30).contains(&self.association.confirm_frames) {
             return Err(TrackerError::Config {
                 key: "association.confirm_frames",
@@ -335,6 +380,7 @@ impl TrackerConfig {
         match self.filter {
             FilterConfig::Kalman(k) => {
                 positive("filter.measurement_var", k.measurement_var)?;
+                positive("filter.initial_speed_sd_px_s", k.initial_speed_sd_px_s)?;
                 match k.process {
                     ProcessNoise::Diagonal { q_pos, q_vel } => {
                         positive("filter.process.q_pos", q_pos)?;
@@ -357,6 +403,21 @@ impl TrackerConfig {
                 }
             }
             FilterConfig::Imm(i) => {
+                positive("filter.initial_speed_sd_px_s", i.initial_speed_sd_px_s)?;
+                if !(i.initial_agile_prob > 0.0 && i.initial_agile_prob < 1.0) {
+                    return Err(TrackerError::Config {
+                        key: "filter.initial_agile_prob",
+                        value: i.initial_agile_prob.to_string(),
+                        expected: "more than 0 and under 1",
+                    });
+                }
+                if !(i.min_model_prob > 0.0 && i.min_model_prob < 0.5) {
+                    return Err(TrackerError::Config {
+                        key: "filter.min_model_prob",
+                        value: i.min_model_prob.to_string(),
+                        expected: "more than 0 and under 0.5",
+                    });
+                }
                 positive("filter.calm_sigma", i.calm_sigma)?;
                 positive("filter.agile_sigma", i.agile_sigma)?;
                 positive("filter.measurement_var", i.measurement_var)?;

@@ -58,3 +58,36 @@ pub struct Event {
     /// Normalised screen coordinates, 0..1 (may leave the range off-screen).
     pub screen: [f32; 2],
 }
+
+/// Where one frame's events go: the output's list, stamped with the frame and its time.
+#[derive(Debug)]
+pub struct EventSink<'a> {
+    /// The frame's events, in order.
+    pub events: &'a mut Vec<Event>,
+    /// Frame sequence number.
+    pub frame: u64,
+    /// Frame time, s.
+    pub time_s: f64,
+}
+
+impl EventSink<'_> {
+    /// Appends one event about hand `hand` (`side`) at `px`, `plane_mm`, `screen`.
+    pub fn push(
+        &mut self,
+        kind: EventKind,
+        (hand, side): (u32, Side),
+        px: [f32; 2],
+        (plane_mm, screen): ([f32; 2], [f32; 2]),
+    ) {
+        self.events.push(Event {
+            kind,
+            frame: self.frame,
+            time_s: self.time_s,
+            hand,
+            side,
+            px,
+            plane_mm,
+            screen,
+        });
+    }
+}

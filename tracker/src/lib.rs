@@ -9,9 +9,10 @@
 //! [`depth`] (decode to z mm) → [`keying`] (depth window, ROI) → [`median`] (3×3 / 5×5,
 //! ignores missing samples) → [`segment`] (the paper's x-depth, or depth steps) →
 //! [`label`] (8-connected components) → [`reflectivity`] (wrapped surfaces out) →
-//! [`moments`] (centroid, area, orientation,
-//! fingertip, 3D) → [`assoc`] (stable ids) → [`filter`] (the paper's Kalman, One Euro, an
-//! IMM) → [`touch`] (hover and touch planes) → [`events`].
+//! [`moments`] (centroid, area, orientation, fingertip, 3D) → per track
+//! ([`tracks`]: predict → [`assoc`] gate and match → update → retire → spawn → confirm) →
+//! [`filter`] (the pointer: the paper's Kalman, One Euro, an IMM; the fingertip's depth
+//! with the sensor's noise) → [`touch`] (hover and touch planes) → [`screen`] → [`events`].
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -44,10 +45,12 @@ pub mod median;
 pub mod moments;
 pub mod plane;
 pub mod reflectivity;
+pub mod screen;
 pub mod segment;
 pub mod simd;
 pub mod touch;
 mod tracker;
+pub mod tracks;
 
 pub use config::TrackerConfig;
 pub use error::TrackerError;

@@ -8,17 +8,13 @@
 //! the fingertip was still `pre_push_mm` in front of the touch plane (from a short history),
 //! so a click lands where the finger pointed before the push moved it.
 //!
-//! Screen mapping: the pointer's 3D point is projected onto the touch plane and expressed in
-//! the user's axes, in mm from the screen centre (where the optical axis meets the plane,
-//! plus `centre_mm`), and normalised by the screen's size. With planes facing away from the
-//! camera the user faces the camera: their right is the camera's −x, down is its +y. With
-//! planes facing the camera (a surface the camera looks at) the user looks the camera's way
-//! and the screen's axes are the image's: right is +x, down is +y.
+//!
+//! Where a touch lands on the screen is [`crate::screen`]'s job.
 
 use serde::{Deserialize, Serialize};
 
-use crate::events::EventKind;
 use crate::plane::Plane;
+pub use crate::screen::{ScreenConfig, ScreenMap};
 
 /// Touch state of one hand.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -31,28 +27,6 @@ pub enum TouchState {
     Hover,
     /// Through the touch plane.
     Touch,
-}
-
-/// The touch screen's rectangle on the touch plane.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ScreenConfig {
-    /// Width, mm; `None`: the camera's view across the touch plane.
-    pub width_mm: Option<f32>,
-    /// Height, mm; `None`: the camera's view across the touch plane.
-    pub height_mm: Option<f32>,
-    /// Centre, mm from where the optical axis meets the plane (user's right, down).
-    pub centre_mm: [f32; 2],
-}
-
-impl Default for ScreenConfig {
-    fn default() -> Self {
-        Self {
-            width_mm: None,
-            height_mm: None,
-            centre_mm: [0.0, 0.0],
-        }
-    }
 }
 
 /// Touch settings.
@@ -90,83 +64,6 @@ impl Default for TouchConfig {
     }
 }
 
-/// The touch plane's screen axes, resolved once for a camera.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ScreenMap {
-    plane: Plane,
-    origin: [f32; 3],
-    right: [f32; 3],
-    down: [f32; 3],
-    size_mm: [f32; 2],
-}
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn reject(v: [f32; 3], n: [f32; 3]) -> [f32; 3] {
-    let d = dot(v, n);
-    [v[0] - d * n[0], v[1] - d * n[1], v[2] - d * n[2]]
-}
-
-fn unit(v: [f32; 3]) -> [f32; 3] {
-    let l = dot(v, v).sqrt().max(1e-12);
-    [v[0] / l, v[1] / l, v[2] / l]
-}
-
-impl ScreenMap {
-    /// The map for `cfg`'s touch plane, with the default size from the camera's view
-    /// (`view_mm_per_mm`: the image's width and height per mm of depth).
-    pub fn new(cfg: &TouchConfig, view_mm_per_mm: [f32; 2]) -> Self {
-        let plane = cfg.touch;
-        let n = plane.normal;
-        let t = plane.offset_mm / n[2];
-        let right_x = if plane.faces_camera() { 1.0 } else { -1.0 };
-        let right = unit(reject([right_x, 0.0, 0.0], n));
-        let down0 = reject([0.0, 1.0, 0.0], n);
-        let down = unit(reject(down0, right));
-        let c = cfg.screen.centre_mm;
-        let origin = [
-            right[0] * c[0] + down[0] * c[1],
-            right[1] * c[0] + down[1] * c[1],
-            t + right[2] * c[0] + down[2] * c[1],
-        ];
-        let size_mm = [
-            cfg.screen.width_mm.unwrap_or(view_mm_per_mm[0] * t),
-            cfg.screen.height_mm.unwrap_or(view_mm_per_mm[1] * t),
-        ];
-        Self {
-            plane,
-            origin,
-            right,
-            down,
-            size_mm,
-        }
-    }
-
-    /// `p` (camera frame, mm) on the plane: (mm from the centre, normalised screen).
-    pub fn map(&self, p: [f32; 3]) -> ([f32; 2], [f32; 2]) {
-        let s = self.plane.signed_distance(p);
-        let n = self.plane.normal;
-        let q = [p[0] - s * n[0], p[1] - s * n[1], p[2] - s * n[2]];
-        let d = [
-            q[0] - self.origin[0],
-            q[1] - self.origin[1],
-            q[2] - self.origin[2],
-        ];
-        let mm = [dot(d, self.right), dot(d, self.down)];
-        (
-            mm,
-            [mm[0] / self.size_mm[0] + 0.5, mm[1] / self.size_mm[1] + 0.5],
-        )
-    }
-
-    /// The screen's size, mm.
-    pub fn size_mm(&self) -> [f32; 2] {
-        self.size_mm
-    }
-}
-
 const HISTORY: usize = 16;
 
 /// One hand's touch state machine.
@@ -198,13 +95,23 @@ impl Default for TouchTracker {
 
 /// What one frame's step decided.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TouchStep {
-    /// The transition event (touch down / up), if any.
-    pub transition: Option<EventKind>,
-    /// A click at touch up: the touch-down's pointer px and 3D point.
-    pub click: Option<([f32; 2], [f32; 3])>,
-    /// For a touch down: the pointer px and 3D point from before the push.
-    pub down_at: Option<([f32; 2], [f32; 3])>,
+pub enum TouchStep {
+    /// No touch began or ended; the hand is in this state (it may have just moved between
+    /// away and hover).
+    Move(TouchState),
+    /// The fingertip went through the touch plane: the pointer px and 3D point from before
+    /// the push.
+    Down {
+        /// Pointer, pixels.
+        px: [f32; 2],
+        /// Pointer, camera frame, mm.
+        mm: [f32; 3],
+    },
+    /// The touch ended; a click when it was short enough, at the touch-down's pointer.
+    Up {
+        /// The click's pointer px and 3D point, if the touch was a click.
+        click: Option<([f32; 2], [f32; 3])>,
+    },
 }
 
 impl TouchTracker {
@@ -247,11 +154,7 @@ impl TouchTracker {
         let d_hover = cfg.hover.signed_distance(tip_mm);
         let d_touch = cfg.touch.signed_distance(tip_mm);
         let target = self.target(cfg, d_hover, d_touch);
-        let mut out = TouchStep {
-            transition: None,
-            click: None,
-            down_at: None,
-        };
+        let mut out = TouchStep::Move(self.state);
         if target == self.state {
             self.pending_frames = 0;
         } else {
@@ -265,19 +168,20 @@ impl TouchTracker {
                 let was = self.state;
                 self.state = target;
                 self.pending_frames = 0;
-                if target == TouchState::Touch {
-                    let before = self.before_push(cfg).unwrap_or((pointer_px, pointer_mm));
-                    self.down_at = Some((t, before.0, before.1));
-                    out.transition = Some(EventKind::TouchDown);
-                    out.down_at = Some(before);
+                out = if target == TouchState::Touch {
+                    let (px, mm) = self.before_push(cfg).unwrap_or((pointer_px, pointer_mm));
+                    self.down_at = Some((t, px, mm));
+                    TouchStep::Down { px, mm }
                 } else if was == TouchState::Touch {
-                    out.transition = Some(EventKind::TouchUp);
-                    if let Some((t0, px, mm)) = self.down_at.take() {
-                        if (t - t0) as f32 <= cfg.click_max_s {
-                            out.click = Some((px, mm));
-                        }
-                    }
-                }
+                    let click = self
+                        .down_at
+                        .take()
+                        .filter(|(t0, ..)| (t - t0) as f32 <= cfg.click_max_s)
+                        .map(|(_, px, mm)| (px, mm));
+                    TouchStep::Up { click }
+                } else {
+                    TouchStep::Move(target)
+                };
             }
         }
         self.history[self.head] = (d_touch, pointer_px, pointer_mm);
@@ -300,10 +204,10 @@ impl TouchTracker {
         oldest
     }
 
-    /// The hand was lost: a touch ends without a click.
-    pub fn lost(&mut self) -> Option<EventKind> {
+    /// The hand was lost: true when a touch ended with it (without a click).
+    pub fn lost(&mut self) -> bool {
         let was = self.state;
         *self = Self::default();
-        (was == TouchState::Touch).then_some(EventKind::TouchUp)
+        was == TouchState::Touch
     }
 }

@@ -8,11 +8,10 @@
 use serde::{Deserialize, Serialize};
 use vts_camera::{DepthFrame, Intrinsics};
 
-use crate::assoc::{self, MAX};
+use crate::assoc::{self, Candidate, Gate, MAX};
 use crate::config::TrackerConfig;
 use crate::depth::Decoder;
-use crate::events::{Event, EventKind, Side};
-use crate::filter::PointFilter;
+use crate::events::{Event, EventKind, EventSink, Side};
 use crate::geometry::PixelRays;
 use crate::image::{DepthImage, Image};
 use crate::keying::{Key, KeyStats};
@@ -20,8 +19,10 @@ use crate::label::Labeller;
 use crate::median::Median;
 use crate::moments::{measure, Blob};
 use crate::reflectivity::Reflectivity;
+use crate::screen::ScreenMap;
 use crate::segment::{DepthStep, SegmentMethod, SegmentStats, SurfaceBand, XDepth};
-use crate::touch::{ScreenMap, TouchState, TouchTracker};
+use crate::touch::{TouchState, TouchStep};
+use crate::tracks::{candidates, Track, Tracks};
 use crate::TrackerError;
 
 /// A hand's measurement in this frame.
@@ -74,10 +75,10 @@ pub struct HandOutput {
     pub predicted_px: [f32; 2],
     /// The filtered fingertip (the pointer), pixels.
     pub filtered_px: [f32; 2],
-    /// The pointer back-projected at the last measured fingertip depth, camera frame, mm.
+    /// The pointer back-projected at the fingertip's filtered depth, camera frame, mm.
     pub filtered_mm: [f32; 3],
-    /// Signed distance of the measured fingertip to the hover and the touch plane, mm
-    /// (negative: through).
+    /// Signed distance of the fingertip (at its filtered depth) to the hover and the touch
+    /// plane, mm (negative: through): what the touch state reads.
     pub plane_distance_mm: [f32; 2],
     /// The pointer on the touch plane, mm from the screen centre (user's right, down).
     pub plane_mm: [f32; 2],
@@ -98,25 +99,6 @@ pub struct Output {
     pub hands: Vec<HandOutput>,
     /// This frame's events, in order.
     pub events: Vec<Event>,
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Track {
-    id: u32,
-    side: Side,
-    filter: PointFilter,
-    touch: TouchTracker,
-    missed: u32,
-    /// Frames measured in a row while tentative; confirmed once it reaches
-    /// `association.confirm_frames` (then reported, `entered` sent).
-    seen: u32,
-    confirmed: bool,
-    predicted: [f32; 2],
-    last_tip_mm: [f32; 3],
-    last_plane: [f32; 2],
-    last_screen: [f32; 2],
-    /// This frame's measurement, an index into the blobs.
-    matched: Option<usize>,
 }
 
 /// Every stage's scratch, kept between frames.
@@ -155,8 +137,7 @@ pub struct Tracker {
     rays: PixelRays,
     key: Key,
     screen: ScreenMap,
-    tracks: Vec<Track>,
-    next_id: u32,
+    tracks: Tracks,
     last_time: Option<f64>,
     scratch: Scratch,
     output: Output,
@@ -208,8 +189,7 @@ impl Tracker {
             rays,
             key,
             screen,
-            tracks: Vec::with_capacity(n),
-            next_id: 1,
+            tracks: Tracks::with_capacity(n),
             last_time: None,
             scratch: Scratch::default(),
             output: Output {
@@ -336,7 +316,9 @@ impl Tracker {
         Ok(&s.blobs)
     }
 
-    /// Processes one frame.
+    /// Processes one frame: [`Tracker::detect`], then the track stages of
+    /// [`crate::tracks`] (predict, associate, update, retire, spawn, confirm), then each
+    /// confirmed hand's pointer, touch state and events.
     pub fn process(&mut self, frame: &DepthFrame) -> Result<&Output, TrackerError> {
         self.detect(frame)?;
         let t = frame.timestamp_s;
@@ -351,191 +333,91 @@ impl Tracker {
         out.body_mm = self.segment_stats.body_mm;
         out.hands.clear();
         out.events.clear();
-
-        let blobs = &self.scratch.blobs;
-        let mut cost = [[None; MAX]; MAX];
-        for (ti, tr) in self.tracks.iter_mut().enumerate() {
-            tr.predicted = tr.filter.predict(dt);
-            for (mi, b) in blobs.iter().enumerate() {
-                let gate_px =
-                    self.cfg.association.gate_mm / self.rays.mm_per_px(b.tip_mm[2].max(1.0));
-                let (dx, dy) = (b.tip_px[0] - tr.predicted[0], b.tip_px[1] - tr.predicted[1]);
-                let d = (dx * dx + dy * dy).sqrt();
-                if d <= gate_px {
-                    cost[ti][mi] = Some(d);
-                }
-            }
-        }
-        let assignment = assoc::assign(&cost, self.tracks.len(), blobs.len());
-        let mut taken = [false; MAX];
-        let mut ev = |kind, hand: u32, side, px, plane_mm, screen| {
-            out.events.push(Event {
-                kind,
-                frame: frame.sequence,
-                time_s: t,
-                hand,
-                side,
-                px,
-                plane_mm,
-                screen,
-            })
+        let mut sink = EventSink {
+            events: &mut out.events,
+            frame: frame.sequence,
+            time_s: t,
         };
-        for (ti, tr) in self.tracks.iter_mut().enumerate() {
-            tr.matched = assignment[ti];
-            match assignment[ti] {
-                Some(mi) => {
-                    taken[mi] = true;
-                    tr.filter.update(Some(blobs[mi].tip_px));
-                    tr.missed = 0;
-                    tr.last_tip_mm = blobs[mi].tip_mm;
-                }
-                None => {
-                    tr.filter.update(None);
-                    tr.missed += 1;
-                }
-            }
-        }
-        // Drop tracks missed too long; a coasting track also gives way to a new hand when
-        // every slot is taken (the hand it stood for is more likely that new one).
-        let max_missed = self.cfg.association.max_missed;
+        let blobs = &self.scratch.blobs;
+        let mut gates = [Gate::new([0.0; 2], [0.0; 2], &self.cfg.association, 0.0, false); MAX];
+        let n_tracks = self.tracks.predict(&self.cfg, dt, &mut gates);
+        let mut cands = [Candidate {
+            tip_px: [0.0; 2],
+            mm_per_px: 1.0,
+        }; MAX];
+        let rays = &self.rays;
+        let n_cands = candidates(blobs, |z| rays.mm_per_px(z), &mut cands);
+        let assignment = assoc::associate(&gates[..n_tracks], &cands[..n_cands]);
+        let taken = self.tracks.update(&assignment, blobs, dt);
         let fresh = (0..blobs.len()).filter(|&mi| !taken[mi]).count();
-        let live = self
-            .tracks
-            .iter()
-            .filter(|t| t.missed <= max_missed)
-            .count();
-        for _ in 0..(live + fresh).saturating_sub(self.cfg.max_hands) {
-            let coasting = self
-                .tracks
-                .iter_mut()
-                .filter(|t| t.missed > 0 && t.missed <= max_missed)
-                .max_by_key(|t| t.missed);
-            match coasting {
-                Some(t) => t.missed = max_missed + 1,
-                None => break,
-            }
-        }
-        // A tentative track that misses a frame was a fragment: it goes without a word.
-        self.tracks.retain(|tr| tr.confirmed || tr.missed == 0);
-        for tr in self.tracks.iter_mut().filter(|tr| tr.missed > max_missed) {
-            let px = tr.filter.position();
-            if let Some(kind) = tr.touch.lost() {
-                ev(kind, tr.id, tr.side, px, tr.last_plane, tr.last_screen);
-            }
-            ev(
-                EventKind::Left,
-                tr.id,
-                tr.side,
-                px,
-                tr.last_plane,
-                tr.last_screen,
-            );
-        }
-        self.tracks.retain(|tr| tr.missed <= max_missed);
-        // New tracks for measurements nobody took.
-        for (mi, b) in blobs.iter().enumerate() {
-            if taken[mi] || self.tracks.len() >= self.cfg.max_hands {
-                continue;
-            }
-            // The user faces the camera: their left hand is on the image's right. A side
-            // already taken by a live track goes to the other hand.
-            let by_position = if b.tip_px[0] > self.scratch.key.mean_x {
-                Side::Left
-            } else {
-                Side::Right
-            };
-            let side = if self.tracks.iter().any(|t| t.side == by_position) {
-                match by_position {
-                    Side::Left => Side::Right,
-                    Side::Right => Side::Left,
-                }
-            } else {
-                by_position
-            };
-            let id = self.next_id;
-            self.next_id += 1;
-            let (entered_plane, entered_screen) = self.screen.map(b.tip_mm);
-            self.tracks.push(Track {
-                id,
-                side,
-                filter: PointFilter::new(&self.cfg.filter, b.tip_px),
-                touch: TouchTracker::default(),
-                missed: 0,
-                seen: 0,
-                confirmed: false,
-                predicted: b.tip_px,
-                last_tip_mm: b.tip_mm,
-                last_plane: entered_plane,
-                last_screen: entered_screen,
-                matched: Some(mi),
-            });
-        }
-        let confirm = self.cfg.association.confirm_frames;
-        for tr in self.tracks.iter_mut().filter(|tr| !tr.confirmed) {
-            tr.seen += 1;
-            if tr.seen >= confirm {
-                tr.confirmed = true;
-                let px = tr.filter.position();
-                ev(
-                    EventKind::Entered,
-                    tr.id,
-                    tr.side,
-                    px,
-                    tr.last_plane,
-                    tr.last_screen,
-                );
-            }
-        }
-        self.tracks.sort_unstable_by_key(|tr| tr.id);
+        self.tracks.retire(&self.cfg, fresh, &mut sink);
+        self.tracks.spawn(
+            &self.cfg,
+            blobs,
+            &taken,
+            self.scratch.key.mean_x,
+            &self.screen,
+        );
+        self.tracks.confirm(&self.cfg, &mut sink);
         for tr in self.tracks.iter_mut().filter(|tr| tr.confirmed) {
-            let px = tr.filter.position();
-            let pointer_mm = self.rays.point_at_mm(px[0], px[1], tr.last_tip_mm[2]);
-            let (plane_mm, screen) = self.screen.map(pointer_mm);
-            tr.last_plane = plane_mm;
-            tr.last_screen = screen;
-            let measured = tr.matched.map(|mi| Measured::from(&blobs[mi]));
-            if let Some(m) = &measured {
-                let step = tr.touch.step(&self.cfg.touch, t, m.tip_mm, px, pointer_mm);
-                if let (Some(EventKind::TouchDown), Some((dpx, dmm))) =
-                    (step.transition, step.down_at)
-                {
-                    let (p, s) = self.screen.map(dmm);
-                    ev(EventKind::TouchDown, tr.id, tr.side, dpx, p, s);
-                } else if let Some(EventKind::TouchUp) = step.transition {
-                    ev(EventKind::TouchUp, tr.id, tr.side, px, plane_mm, screen);
-                    if let Some((cpx, cmm)) = step.click {
-                        let (p, s) = self.screen.map(cmm);
-                        ev(EventKind::Click, tr.id, tr.side, cpx, p, s);
-                    }
-                } else if step.transition.is_none() {
-                    match tr.touch.state() {
-                        TouchState::Hover => {
-                            ev(EventKind::HoverMove, tr.id, tr.side, px, plane_mm, screen)
-                        }
-                        TouchState::Touch => {
-                            ev(EventKind::TouchMove, tr.id, tr.side, px, plane_mm, screen)
-                        }
-                        TouchState::Away => {}
-                    }
-                }
-            }
-            out.hands.push(HandOutput {
-                id: tr.id,
-                side: tr.side,
-                state: tr.touch.state(),
-                measured,
-                missed: tr.missed,
-                predicted_px: tr.predicted,
-                filtered_px: px,
-                filtered_mm: pointer_mm,
-                plane_distance_mm: [
-                    self.cfg.touch.hover.signed_distance(tr.last_tip_mm),
-                    self.cfg.touch.touch.signed_distance(tr.last_tip_mm),
-                ],
-                plane_mm,
-                screen,
-            });
+            let hand = hand_step(&self.cfg, &self.rays, &self.screen, tr, blobs, &mut sink);
+            out.hands.push(hand);
         }
         Ok(&self.output)
+    }
+}
+
+/// One confirmed hand's pointer, touch step and events for this frame.
+fn hand_step(
+    cfg: &TrackerConfig,
+    rays: &PixelRays,
+    screen: &ScreenMap,
+    tr: &mut Track,
+    blobs: &[Blob],
+    sink: &mut EventSink,
+) -> HandOutput {
+    let px = tr.filter.position();
+    // The fingertip at its filtered depth: what the planes and the pointer's depth read.
+    let tip_mm = if cfg.depth_filter.enabled {
+        tr.depth.place(tr.last_tip_mm)
+    } else {
+        tr.last_tip_mm
+    };
+    let pointer_mm = rays.point_at_mm(px[0], px[1], tip_mm[2]);
+    tr.last_mapped = screen.map(pointer_mm);
+    let measured = tr.matched.map(|mi| Measured::from(&blobs[mi]));
+    if measured.is_some() {
+        let t = sink.time_s;
+        match tr.touch.step(&cfg.touch, t, tip_mm, px, pointer_mm) {
+            TouchStep::Down { px, mm } => {
+                sink.push(EventKind::TouchDown, tr.who(), px, screen.map(mm));
+            }
+            TouchStep::Up { click } => {
+                tr.emit(sink, EventKind::TouchUp);
+                if let Some((px, mm)) = click {
+                    sink.push(EventKind::Click, tr.who(), px, screen.map(mm));
+                }
+            }
+            TouchStep::Move(TouchState::Hover) => tr.emit(sink, EventKind::HoverMove),
+            TouchStep::Move(TouchState::Touch) => tr.emit(sink, EventKind::TouchMove),
+            TouchStep::Move(TouchState::Away) => {}
+        }
+    }
+    let (plane_mm, screen_pos) = tr.last_mapped;
+    HandOutput {
+        id: tr.id,
+        side: tr.side,
+        state: tr.touch.state(),
+        measured,
+        missed: tr.missed,
+        predicted_px: tr.predicted,
+        filtered_px: px,
+        filtered_mm: pointer_mm,
+        plane_distance_mm: [
+            cfg.touch.hover.signed_distance(tip_mm),
+            cfg.touch.touch.signed_distance(tip_mm),
+        ],
+        plane_mm,
+        screen: screen_pos,
     }
 }

@@ -65,8 +65,9 @@ fn frames() -> Vec<vts_camera::DepthFrame> {
                 z_mm: 1000.0,
                 dome_mm: 40.0,
             };
-            // The left hand leaves for 12 frames (longer than a track survives) twice.
-            let hands: Vec<DrawnHand> = if (60..72).contains(&i) || (150..156).contains(&i) {
+            // The left hand leaves for 20 frames (longer than a track coasts: it retires and
+            // comes back as a new one), then for 6 (it coasts and is re-acquired).
+            let hands: Vec<DrawnHand> = if (60..80).contains(&i) || (150..156).contains(&i) {
                 vec![a]
             } else {
                 vec![a, b]

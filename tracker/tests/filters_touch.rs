@@ -4,7 +4,7 @@
 use vts_tracker::filter::{
     FilterConfig, ImmConfig, KalmanConfig, OneEuroConfig, PointFilter, ProcessNoise,
 };
-use vts_tracker::touch::{ScreenMap, TouchConfig, TouchTracker};
+use vts_tracker::touch::{ScreenMap, TouchConfig, TouchStep, TouchTracker};
 use vts_tracker::{EventKind, Plane, TouchState};
 
 const DT: f32 = 1.0 / 30.0;
@@ -24,6 +24,7 @@ fn the_kalman_filter_matches_a_hand_computed_step() {
             q_vel: 400.0,
         },
         measurement_var: 4.0,
+        initial_speed_sd_px_s: 100.0,
     };
     let mut f = PointFilter::new(&FilterConfig::Kalman(cfg), [10.0, 20.0]);
     // By hand, x axis: P = diag(4, 10000) (the filter's start: r and 100² px²/s²).
@@ -168,13 +169,21 @@ fn drive(depths: &[f32]) -> Drive {
         // The pointer slides right by one pixel a frame, so positions are tellable.
         let px = [i as f32, 0.0];
         let s = t.step(&cfg, i as f64 / 30.0, [0.0, 0.0, z], px, [0.0, 0.0, z]);
-        if let Some(k) = s.transition {
-            events.push((i, k));
+        let mut down = None;
+        match s {
+            TouchStep::Down { px, .. } => {
+                events.push((i, EventKind::TouchDown));
+                down = Some(px);
+            }
+            TouchStep::Up { click } => {
+                events.push((i, EventKind::TouchUp));
+                if click.is_some() {
+                    events.push((i, EventKind::Click));
+                }
+            }
+            TouchStep::Move(_) => {}
         }
-        if s.click.is_some() {
-            events.push((i, EventKind::Click));
-        }
-        downs.push(s.down_at.map(|d| d.0));
+        downs.push(down);
         states.push(t.state());
     }
     (events, states, downs)

@@ -27,6 +27,12 @@ pub struct ImmConfig {
     pub measurement_var: f32,
     /// Probability per frame of switching model.
     pub switch_prob: f32,
+    /// Standard deviation of a new track's speed per axis, px/s.
+    pub initial_speed_sd_px_s: f32,
+    /// Probability that a new track's hand is moving fast (the agile model).
+    pub initial_agile_prob: f32,
+    /// Least probability either model keeps, so the filter can always switch back.
+    pub min_model_prob: f32,
 }
 
 impl Default for ImmConfig {
@@ -36,6 +42,9 @@ impl Default for ImmConfig {
             agile_sigma: 10_000.0,
             measurement_var: 1.0,
             switch_prob: 0.02,
+            initial_speed_sd_px_s: 100.0,
+            initial_agile_prob: 0.1,
+            min_model_prob: 1e-4,
         }
     }
 }
@@ -46,6 +55,7 @@ pub struct Imm {
     models: [CvKalman; 2],
     mu: [f32; 2],
     switch: f32,
+    min_prob: f32,
 }
 
 fn likelihood(k: &CvKalman, z: [f32; 2]) -> f32 {
@@ -63,10 +73,10 @@ fn likelihood(k: &CvKalman, z: [f32; 2]) -> f32 {
 }
 
 impl Imm {
-    /// A filter at `z` at rest, most likely calm.
+    /// A filter at `z` at rest, calm with probability `1 − initial_agile_prob`.
     pub fn new(cfg: ImmConfig, z: [f32; 2]) -> Self {
         let r = cfg.measurement_var;
-        let v0 = 100.0 * 100.0;
+        let v0 = cfg.initial_speed_sd_px_s * cfg.initial_speed_sd_px_s;
         Self {
             models: [
                 CvKalman::new(
@@ -86,8 +96,9 @@ impl Imm {
                     v0,
                 ),
             ],
-            mu: [0.9, 0.1],
+            mu: [1.0 - cfg.initial_agile_prob, cfg.initial_agile_prob],
             switch: cfg.switch_prob,
+            min_prob: cfg.min_model_prob,
         }
     }
 
@@ -135,7 +146,7 @@ impl Imm {
             self.mu = [a[0] / sum, a[1] / sum];
         }
         // Keep either model alive, so the filter can always switch back.
-        self.mu = [self.mu[0].clamp(1e-4, 1.0 - 1e-4), 0.0];
+        self.mu = [self.mu[0].clamp(self.min_prob, 1.0 - self.min_prob), 0.0];
         self.mu[1] = 1.0 - self.mu[0];
     }
 

@@ -5,12 +5,14 @@
 //! [`PointFilter::update`] with the frame's measurement, or `None` when the hand was not
 //! seen. Positions are pixels, speeds pixels per second.
 
+pub mod depth;
 pub mod imm;
 pub mod kalman;
 pub mod one_euro;
 
 use serde::{Deserialize, Serialize};
 
+pub use depth::{DepthFilter, DepthFilterConfig};
 pub use imm::{Imm, ImmConfig};
 pub use kalman::{CvKalman, ProcessNoise};
 pub use one_euro::{OneEuro, OneEuroConfig};
@@ -23,6 +25,9 @@ pub struct KalmanConfig {
     pub process: ProcessNoise,
     /// Measurement variance `R` per axis, px².
     pub measurement_var: f32,
+    /// Standard deviation of a new track's speed per axis, px/s (its initial velocity
+    /// variance is the square): how fast a hand may already be moving when first seen.
+    pub initial_speed_sd_px_s: f32,
 }
 
 impl Default for KalmanConfig {
@@ -33,6 +38,7 @@ impl Default for KalmanConfig {
                 q_vel: 400.0,
             },
             measurement_var: 4.0,
+            initial_speed_sd_px_s: 100.0,
         }
     }
 }
@@ -90,7 +96,7 @@ impl PointFilter {
                 z,
                 k.process,
                 k.measurement_var,
-                100.0 * 100.0,
+                k.initial_speed_sd_px_s * k.initial_speed_sd_px_s,
             )),
             FilterConfig::OneEuro(c) => PointFilter::OneEuro(OneEuro::new(c, z), 0.0),
             FilterConfig::Imm(c) => PointFilter::Imm(Imm::new(c, z)),

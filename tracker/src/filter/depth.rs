@@ -1,0 +1,246 @@
+//! The fingertip's depth, filtered with the sensor's own noise: what the touch test reads.
+//!
+//! The image filters ([`super::PointFilter`]) smooth where the pointer is; the touch state
+//! depends on the fingertip's depth, whose noise grows with distance (at 2.5 m a Zcam's
+//! fingertip depth scatters by ±20 mm from frame to frame). This filter is a
+//! constant-velocity Kalman filter on the fingertip's z (mm, mm/s) with
+//!
+//! - measurement variance `R = σ̂²`, where `σ̂` is the fingertip depth's own noise, estimated
+//!   from the measurements: for a smooth motion sampled at a steady rate the second
+//!   difference `z_k − 2 z_{k−1} + z_{k−2}` is noise of variance `6 σ²` plus the
+//!   acceleration's `a dt²` (a few mm for a push at 30 fps). Its median absolute value over
+//!   the last `noise_window` frames, `σ̂ = 1.4826 · median|Δ²z| / √6`, follows the sensor's
+//!   noise at the hand's distance and amplitude, on any camera, and ignores the few frames
+//!   of a push. Until 3 consecutive measurements exist it is `initial_noise_mm`; it never
+//!   goes under `min_noise_mm`.
+//! - process noise of a white acceleration `accel_sigma_mm_s2` (the hand's acceleration
+//!   along the optical axis).
+//!
+//! Near the camera σ̂ is small and the filter follows the measurement within a frame; far
+//! away it smooths more. The fingertip's 3D point is moved along its ray to the filtered z.
+
+use serde::{Deserialize, Serialize};
+
+/// Most frames the noise estimate looks back.
+pub const MAX_NOISE_WINDOW: usize = 32;
+
+/// Settings of the fingertip-depth filter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DepthFilterConfig {
+    /// Filter the fingertip's depth (false: the touch test reads each frame's measurement).
+    pub enabled: bool,
+    /// The hand's acceleration along the optical axis, standard deviation, mm/s².
+    pub accel_sigma_mm_s2: f32,
+    /// Frames of second differences the noise estimate takes the median of (3 to 32).
+    pub noise_window: u32,
+    /// The fingertip depth's noise before it can be estimated, mm.
+    pub initial_noise_mm: f32,
+    /// The smallest noise the estimate reports, mm (the depth's quantisation and the
+    /// fingertip's own shape keep real measurements above it).
+    pub min_noise_mm: f32,
+    /// Standard deviation of a new track's depth speed, mm/s.
+    pub initial_speed_sd_mm_s: f32,
+}
+
+impl Default for DepthFilterConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            accel_sigma_mm_s2: 8000.0,
+            noise_window: 15,
+            initial_noise_mm: 3.0,
+            min_noise_mm: 0.5,
+            initial_speed_sd_mm_s: 300.0,
+        }
+    }
+}
+
+/// One track's fingertip depth filter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepthFilter {
+    cfg: DepthFilterConfig,
+    /// Depth, mm, and its speed, mm/s.
+    x: [f32; 2],
+    /// Covariance of `x`.
+    p: [[f32; 2]; 2],
+    /// The last two measurements of an unbroken run (newest last).
+    recent: [f32; 2],
+    run: u32,
+    /// Ring of |second differences|, mm.
+    d2: [f32; MAX_NOISE_WINDOW],
+    len: usize,
+    head: usize,
+}
+
+impl DepthFilter {
+    /// A filter at measured depth `z_mm`, at rest.
+    pub fn new(cfg: DepthFilterConfig, z_mm: f32) -> Self {
+        let r = cfg.initial_noise_mm * cfg.initial_noise_mm;
+        let v = cfg.initial_speed_sd_mm_s * cfg.initial_speed_sd_mm_s;
+        Self {
+            cfg,
+            x: [z_mm, 0.0],
+            p: [[r, 0.0], [0.0, v]],
+            recent: [0.0, z_mm],
+            run: 1,
+            d2: [0.0; MAX_NOISE_WINDOW],
+            len: 0,
+            head: 0,
+        }
+    }
+
+    /// Advances by `dt` seconds.
+    pub fn predict(&mut self, dt: f32) {
+        let [[p00, p01], [_, p11]] = self.p;
+        let s2 = self.cfg.accel_sigma_mm_s2 * self.cfg.accel_sigma_mm_s2;
+        let (q00, q01, q11) = (dt.powi(4) / 4.0 * s2, dt.powi(3) / 2.0 * s2, dt * dt * s2);
+        self.x[0] += self.x[1] * dt;
+        let n00 = p00 + 2.0 * dt * p01 + dt * dt * p11 + q00;
+        let n01 = p01 + dt * p11 + q01;
+        self.p = [[n00, n01], [n01, p11 + q11]];
+    }
+
+    /// Takes this frame's measured depth (`None`: not measured, the run of consecutive
+    /// measurements breaks).
+    pub fn update(&mut self, z_mm: Option<f32>) {
+        let Some(z) = z_mm else {
+            self.run = 0;
+            return;
+        };
+        self.learn_noise(z);
+        let sigma = self.noise_mm();
+        let r = sigma * sigma;
+        let [[p00, p01], [_, p11]] = self.p;
+        let s = p00 + r;
+        let (k0, k1) = (p00 / s, p01 / s);
+        let y = z - self.x[0];
+        self.x = [self.x[0] + k0 * y, self.x[1] + k1 * y];
+        // Joseph-equivalent for a scalar measurement: P = (I − K H) P.
+        self.p = [
+            [(1.0 - k0) * p00, (1.0 - k0) * p01],
+            [(1.0 - k0) * p01, p11 - k1 * p01],
+        ];
+    }
+
+    fn learn_noise(&mut self, z: f32) {
+        if self.run >= 2 {
+            let d2 = (z - 2.0 * self.recent[1] + self.recent[0]).abs();
+            self.d2[self.head] = d2;
+            let window = (self.cfg.noise_window as usize).clamp(3, MAX_NOISE_WINDOW);
+            self.head = (self.head + 1) % window;
+            self.len = (self.len + 1).min(window);
+        }
+        self.recent = [self.recent[1], z];
+        self.run = (self.run + 1).min(2);
+    }
+
+    /// The fingertip depth's estimated measurement noise, mm.
+    pub fn noise_mm(&self) -> f32 {
+        if self.len < 3 {
+            return self.cfg.initial_noise_mm.max(self.cfg.min_noise_mm);
+        }
+        let mut v = self.d2;
+        let v = &mut v[..self.len];
+        let mid = self.len / 2;
+        let (_, m, _) = v.select_nth_unstable_by(mid, f32::total_cmp);
+        (1.4826 * *m / 6f32.sqrt()).max(self.cfg.min_noise_mm)
+    }
+
+    /// The filtered depth, mm.
+    pub fn depth_mm(&self) -> f32 {
+        self.x[0]
+    }
+
+    /// The filtered depth's standard deviation, mm.
+    pub fn sd_mm(&self) -> f32 {
+        self.p[0][0].max(0.0).sqrt()
+    }
+
+    /// `tip_mm` (camera frame, mm) moved along its ray to the filtered depth.
+    pub fn place(&self, tip_mm: [f32; 3]) -> [f32; 3] {
+        if tip_mm[2] <= 0.0 {
+            return tip_mm;
+        }
+        let k = self.x[0] / tip_mm[2];
+        tip_mm.map(|c| c * k)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Standard normal draws (xorshift64 and Box–Muller): the tracker has no RNG crate.
+    fn normals(mut state: u64) -> impl FnMut() -> f32 {
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        move || {
+            let (u, v) = (uniform(), uniform());
+            ((-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()) as f32
+        }
+    }
+
+    fn run(sigma: f32, frames: usize) -> (DepthFilter, f32, f32) {
+        let mut normal = normals(0x9E37_79B9_7F4A_7C15);
+        let mut f = DepthFilter::new(DepthFilterConfig::default(), 2500.0);
+        let (mut raw, mut filtered) = (0.0, 0.0);
+        for _ in 0..frames {
+            f.predict(1.0 / 30.0);
+            let n = normal();
+            let z = 2500.0 + sigma * n;
+            f.update(Some(z));
+            raw += (z - 2500.0).powi(2);
+            filtered += (f.depth_mm() - 2500.0).powi(2);
+        }
+        let n = frames as f32;
+        (f, (raw / n).sqrt(), (filtered / n).sqrt())
+    }
+
+    #[test]
+    fn the_noise_estimate_follows_the_measurements_and_the_filter_reduces_it() {
+        for sigma in [2.0f32, 8.0, 20.0] {
+            let (f, raw, filtered) = run(sigma, 600);
+            let est = f.noise_mm();
+            assert!(
+                (est - sigma).abs() < 0.35 * sigma,
+                "σ {sigma}: estimated {est}"
+            );
+            // Where the noise is small against a frame's acceleration (σ_a dt² = 8.9 mm) the
+            // filter follows the measurement; where it is large it smooths.
+            let most = if sigma >= 20.0 { 0.8 } else { 1.0 };
+            assert!(filtered < most * raw, "σ {sigma}: {filtered} vs raw {raw}");
+        }
+    }
+
+    #[test]
+    fn a_push_is_followed_within_a_frame_when_the_noise_is_small() {
+        // 0.3 m/s toward the camera from 1 m, noise-free: the filter's lag stays under a
+        // frame's travel (10 mm) once the push is under way.
+        let cfg = DepthFilterConfig {
+            min_noise_mm: 1.0,
+            ..DepthFilterConfig::default()
+        };
+        let mut f = DepthFilter::new(cfg, 1000.0);
+        for i in 0..30 {
+            f.predict(1.0 / 30.0);
+            let z = if i < 10 {
+                1000.0
+            } else {
+                1000.0 - 10.0 * (i - 9) as f32
+            };
+            f.update(Some(z));
+            if i > 14 {
+                assert!(
+                    (f.depth_mm() - z).abs() < 10.0,
+                    "frame {i}: {} vs {z}",
+                    f.depth_mm()
+                );
+            }
+        }
+    }
+}

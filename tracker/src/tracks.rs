@@ -1,0 +1,248 @@
+//! Track lifecycle: spawn, confirm, coast, re-acquire, retire.
+//!
+//! A measured hand no track continues spawns a *tentative* track. Measured
+//! `confirm_frames` frames in a row, it is *confirmed*: reported, with `entered`; a
+//! tentative track that misses a frame was a fragment and goes without a word. A confirmed
+//! track that misses frames *coasts* on its filter's prediction while its gate widens
+//! ([`crate::assoc::Gate`]); a hand seen where it predicts within `coast_s` re-acquires it
+//! and keeps its id and side. After `coast_s` it *retires* with `left` (and `touch_up` if
+//! it was touching). Ids count up and are never reused, not even after [`Tracks::clear`].
+
+use crate::assoc::{Candidate, Gate, MAX};
+use crate::config::TrackerConfig;
+use crate::events::{EventKind, EventSink, Side};
+use crate::filter::{DepthFilter, PointFilter};
+use crate::moments::Blob;
+use crate::screen::ScreenMap;
+use crate::touch::TouchTracker;
+
+/// One hand's track.
+#[derive(Debug, Clone, Copy)]
+pub struct Track {
+    /// Stable id (from 1).
+    pub id: u32,
+    /// The user's hand it is, fixed at spawn.
+    pub side: Side,
+    /// The fingertip's image position.
+    pub filter: PointFilter,
+    /// The fingertip's depth.
+    pub depth: DepthFilter,
+    /// Hover / touch state.
+    pub touch: TouchTracker,
+    /// Frames since the last measurement.
+    pub missed: u32,
+    /// Time since the last measurement, less the frame it was taken in, s.
+    pub lost_s: f32,
+    /// Frames measured in a row while tentative.
+    pub seen: u32,
+    /// Reported (after `confirm_frames`).
+    pub confirmed: bool,
+    /// This frame's prediction, pixels.
+    pub predicted: [f32; 2],
+    /// The estimate at the last measurement, pixels (where a coasting track's gate starts).
+    pub last_px: [f32; 2],
+    /// The last measured fingertip, camera frame, mm.
+    pub last_tip_mm: [f32; 3],
+    /// Where the pointer last was on the plane and the screen.
+    pub last_mapped: ([f32; 2], [f32; 2]),
+    /// This frame's measurement, an index into the blobs.
+    pub matched: Option<usize>,
+}
+
+impl Track {
+    /// Who an event is about.
+    pub fn who(&self) -> (u32, Side) {
+        (self.id, self.side)
+    }
+
+    /// An event at the track's pointer and last screen position.
+    pub fn emit(&self, sink: &mut EventSink, kind: EventKind) {
+        sink.push(kind, self.who(), self.filter.position(), self.last_mapped);
+    }
+}
+
+/// Every track, and the next id.
+#[derive(Debug, Clone)]
+pub struct Tracks {
+    list: Vec<Track>,
+    next_id: u32,
+}
+
+fn other(side: Side) -> Side {
+    match side {
+        Side::Left => Side::Right,
+        Side::Right => Side::Left,
+    }
+}
+
+impl Tracks {
+    /// Room for `n` tracks.
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            list: Vec::with_capacity(n),
+            next_id: 1,
+        }
+    }
+
+    /// Forgets every track; ids go on counting.
+    pub fn clear(&mut self) {
+        self.list.clear();
+    }
+
+    /// The tracks, by id once [`Tracks::confirm`] has run.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = &mut Track> {
+        self.list.iter_mut()
+    }
+
+    /// Predicts every track by `dt` and writes its gate into `gates`.
+    pub fn predict(&mut self, cfg: &TrackerConfig, dt: f32, gates: &mut [Gate; MAX]) -> usize {
+        for (g, tr) in gates.iter_mut().zip(&mut self.list) {
+            if tr.missed == 0 {
+                tr.last_px = tr.filter.position();
+            }
+            tr.predicted = tr.filter.predict(dt);
+            tr.depth.predict(dt);
+            *g = Gate::new(
+                tr.last_px,
+                tr.predicted,
+                &cfg.association,
+                tr.lost_s,
+                tr.confirmed,
+            );
+        }
+        self.list.len().min(MAX)
+    }
+
+    /// Takes this frame's assignment; returns which blobs were taken.
+    pub fn update(
+        &mut self,
+        assignment: &[Option<usize>; MAX],
+        blobs: &[Blob],
+        dt: f32,
+    ) -> [bool; MAX] {
+        let mut taken = [false; MAX];
+        for (tr, &m) in self.list.iter_mut().zip(assignment) {
+            tr.matched = m;
+            match m {
+                Some(mi) => {
+                    taken[mi] = true;
+                    tr.filter.update(Some(blobs[mi].tip_px));
+                    tr.depth.update(Some(blobs[mi].tip_mm[2]));
+                    tr.missed = 0;
+                    tr.lost_s = 0.0;
+                    tr.last_tip_mm = blobs[mi].tip_mm;
+                }
+                None => {
+                    tr.filter.update(None);
+                    tr.depth.update(None);
+                    tr.missed += 1;
+                    tr.lost_s += dt;
+                }
+            }
+        }
+        taken
+    }
+
+    /// Drops tentative tracks that missed, and retires confirmed ones lost longer than
+    /// `coast_s`; a coasting track also gives way to a new hand when every slot is taken
+    /// (the hand it stood for is more likely that new one). `fresh`: measurements no track
+    /// took.
+    pub fn retire(&mut self, cfg: &TrackerConfig, fresh: usize, sink: &mut EventSink) {
+        let coast_s = cfg.association.coast_s;
+        let expired = |t: &Track| t.missed > 0 && t.lost_s > coast_s;
+        self.list.retain(|tr| tr.confirmed || tr.missed == 0);
+        let live = self.list.iter().filter(|t| !expired(t)).count();
+        for _ in 0..(live + fresh).saturating_sub(cfg.max_hands) {
+            let coasting = self
+                .list
+                .iter_mut()
+                .filter(|t| t.missed > 0 && t.lost_s <= coast_s)
+                .max_by(|a, b| a.lost_s.total_cmp(&b.lost_s));
+            match coasting {
+                Some(t) => t.lost_s = f32::INFINITY,
+                None => break,
+            }
+        }
+        for tr in self.list.iter_mut().filter(|t| expired(t)) {
+            if tr.touch.lost() {
+                tr.emit(sink, EventKind::TouchUp);
+            }
+            tr.emit(sink, EventKind::Left);
+        }
+        self.list.retain(|t| !expired(t));
+    }
+
+    /// New tentative tracks for measurements nobody took, while there is room. The user
+    /// faces the camera, so a hand on the image's right of `body_x` (the keyed body's mean
+    /// column) is their left; a side a live track holds goes to the other hand.
+    pub fn spawn(
+        &mut self,
+        cfg: &TrackerConfig,
+        blobs: &[Blob],
+        taken: &[bool; MAX],
+        body_x: f32,
+        screen: &ScreenMap,
+    ) {
+        for (mi, b) in blobs.iter().enumerate() {
+            if taken[mi] || self.list.len() >= cfg.max_hands {
+                continue;
+            }
+            let by_position = if b.tip_px[0] > body_x {
+                Side::Left
+            } else {
+                Side::Right
+            };
+            let side = if self.list.iter().any(|t| t.side == by_position) {
+                other(by_position)
+            } else {
+                by_position
+            };
+            let id = self.next_id;
+            self.next_id += 1;
+            self.list.push(Track {
+                id,
+                side,
+                filter: PointFilter::new(&cfg.filter, b.tip_px),
+                depth: DepthFilter::new(cfg.depth_filter, b.tip_mm[2]),
+                touch: TouchTracker::default(),
+                missed: 0,
+                lost_s: 0.0,
+                seen: 0,
+                confirmed: false,
+                predicted: b.tip_px,
+                last_px: b.tip_px,
+                last_tip_mm: b.tip_mm,
+                last_mapped: screen.map(b.tip_mm),
+                matched: Some(mi),
+            });
+        }
+    }
+
+    /// Counts a measured frame for each tentative track and confirms those measured
+    /// `confirm_frames` in a row (`entered`); then orders the tracks by id.
+    pub fn confirm(&mut self, cfg: &TrackerConfig, sink: &mut EventSink) {
+        for tr in self.list.iter_mut().filter(|t| !t.confirmed) {
+            tr.seen += 1;
+            if tr.seen >= cfg.association.confirm_frames {
+                tr.confirmed = true;
+                tr.emit(sink, EventKind::Entered);
+            }
+        }
+        self.list.sort_unstable_by_key(|t| t.id);
+    }
+}
+
+/// The candidates the association matches: each blob's fingertip and image scale.
+pub fn candidates(
+    blobs: &[Blob],
+    mm_per_px: impl Fn(f32) -> f32,
+    out: &mut [Candidate; MAX],
+) -> usize {
+    for (c, b) in out.iter_mut().zip(blobs) {
+        *c = Candidate {
+            tip_px: b.tip_px,
+            mm_per_px: mm_per_px(b.tip_mm[2].max(1.0)),
+        };
+    }
+    blobs.len().min(MAX)
+}

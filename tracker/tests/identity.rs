@@ -1,0 +1,120 @@
+//! Identity over gaps and crossings: a hand hidden for up to `coast_s` comes back with its
+//! id and side, a hand gone longer comes back with a new id (never a reused one), and two
+//! hands that cross keep theirs.
+
+mod common;
+
+use common::{drawn_frame, DrawnHand};
+use std::collections::BTreeSet;
+use vts_tracker::{EventKind, Side, Tracker, TrackerConfig};
+
+fn hand(x: f32, y: f32) -> DrawnHand {
+    DrawnHand {
+        x,
+        y,
+        r_px: 13.0,
+        z_mm: 1000.0,
+        dome_mm: 40.0,
+    }
+}
+
+/// Each frame's measured hands as (id, side, filtered x), and the (frame, kind, id) of
+/// every `entered` and `left`.
+type Tracked = (Vec<Vec<(u32, Side, f32)>>, Vec<(u64, EventKind, u32)>);
+
+/// Runs the tracker over `n` frames of `hands_at(i)`.
+fn track(n: u64, hands_at: impl Fn(u64) -> Vec<DrawnHand>) -> Tracked {
+    let mut t = Tracker::new(
+        TrackerConfig::default(),
+        common::intrinsics(320, 240),
+        320,
+        240,
+    )
+    .expect("tracker");
+    let (mut per_frame, mut events) = (vec![], vec![]);
+    for i in 0..n {
+        let out = t
+            .process(&drawn_frame(320, 240, 1400.0, &hands_at(i), i))
+            .expect("process");
+        per_frame.push(
+            out.hands
+                .iter()
+                .filter(|h| h.measured.is_some())
+                .map(|h| (h.id, h.side, h.filtered_px[0]))
+                .collect(),
+        );
+        events.extend(
+            out.events
+                .iter()
+                .filter(|e| matches!(e.kind, EventKind::Entered | EventKind::Left))
+                .map(|e| (i, e.kind, e.hand)),
+        );
+    }
+    (per_frame, events)
+}
+
+#[test]
+fn a_hand_hidden_briefly_keeps_its_id_and_one_gone_long_gets_a_new_one() {
+    // Hidden for 14 frames (0.47 s, under coast_s = 0.5 s) while it moves 30 px, then for
+    // 30 frames (1 s).
+    let x = |i: u64| 100.0 + i as f32 * 0.5;
+    let (frames, events) = track(160, |i| {
+        if (40..54).contains(&i) || (100..130).contains(&i) {
+            vec![]
+        } else {
+            vec![hand(x(i), 120.0)]
+        }
+    });
+    let ids = |r: std::ops::Range<usize>| -> BTreeSet<u32> {
+        frames[r].iter().flatten().map(|h| h.0).collect()
+    };
+    let before = ids(5..40);
+    assert_eq!(before.len(), 1, "{events:?}");
+    assert_eq!(
+        ids(54..100),
+        before,
+        "the same id after 0.47 s hidden: {events:?}"
+    );
+    let after = ids(132..160);
+    assert_eq!(after.len(), 1);
+    assert!(
+        after.is_disjoint(&before),
+        "a new id after 1 s, never a reused one: {events:?}"
+    );
+    let first = frames[5][0].1;
+    assert!(
+        frames[5..100].iter().flatten().all(|h| h.1 == first),
+        "the side holds while tracked"
+    );
+    // One `left` (after the long gap), one `entered` each time.
+    let kinds: Vec<_> = events.iter().map(|e| e.1).collect();
+    assert_eq!(
+        kinds,
+        [EventKind::Entered, EventKind::Left, EventKind::Entered],
+        "{events:?}"
+    );
+}
+
+#[test]
+fn two_hands_that_cross_keep_their_ids() {
+    // They swap sides in 0.4 s (12 frames), one passing 60 mm behind the other.
+    let (frames, _) = track(60, |i| {
+        let s = ((i as f32 - 20.0) / 12.0).clamp(0.0, 1.0);
+        let mut a = hand(110.0 + 100.0 * s, 110.0);
+        let mut b = hand(210.0 - 100.0 * s, 130.0);
+        a.z_mm = 960.0;
+        b.z_mm = 1020.0;
+        vec![a, b]
+    });
+    let at = |f: usize| -> Vec<(u32, f32)> {
+        let mut v: Vec<_> = frames[f].iter().map(|h| (h.0, h.2)).collect();
+        v.sort_by(|p, q| p.1.total_cmp(&q.1));
+        v
+    };
+    let (start, end) = (at(15), at(55));
+    assert_eq!(start.len(), 2, "{start:?}");
+    assert_eq!(end.len(), 2, "{end:?}");
+    // The id on the image's left at the start is on its right at the end.
+    assert_eq!(start[0].0, end[1].0, "{start:?} → {end:?}");
+    assert_eq!(start[1].0, end[0].0, "{start:?} → {end:?}");
+}
