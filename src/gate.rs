@@ -302,15 +302,18 @@ pub fn is_baseline(head: &[u8]) -> bool {
 }
 
 /// Whether `baseline` already misses the goal on `metric` (at `bound` on `side`) of
-/// `scenario`.
+/// `scenario`: its mean is on the wrong side, or the metric was undefined on every seed
+/// there (a bound on an undefined metric is missed: no touch matched, no latency).
 pub fn short_in(baseline: &Baseline, scenario: &str, metric: &str, bound: f64, side: Side) -> bool {
     baseline
         .scenarios
         .get(scenario)
-        .and_then(|m| m.get(metric))
-        .is_some_and(|s| match side {
-            Side::Min => s.mean < bound - 1e-9,
-            Side::Max => s.mean > bound + 1e-9,
+        .is_some_and(|m| match m.get(metric) {
+            None => true,
+            Some(s) => match side {
+                Side::Min => s.mean < bound - 1e-9,
+                Side::Max => s.mean > bound + 1e-9,
+            },
         })
 }
 
@@ -379,6 +382,25 @@ mod tests {
 
     fn stat(n: usize, mean: f64, sd: f64) -> Stat {
         Stat { n, mean, sd }
+    }
+
+    #[test]
+    fn a_goal_is_short_in_the_baseline_when_its_mean_misses_or_it_was_undefined() {
+        let mut metrics = BTreeMap::new();
+        metrics.insert("recall".to_string(), stat(3, 0.8, 0.01));
+        let mut scenarios = BTreeMap::new();
+        scenarios.insert("s".to_string(), metrics);
+        let b = Baseline {
+            vts_baseline: BASELINE_KIND.into(),
+            seeds: 3,
+            scenarios,
+        };
+        assert!(short_in(&b, "s", "recall", 0.9, Side::Min));
+        assert!(!short_in(&b, "s", "recall", 0.7, Side::Min));
+        // Undefined on every baseline seed (absent): the baseline missed it too.
+        assert!(short_in(&b, "s", "touch_latency_frames", 2.0, Side::Max));
+        // A scenario the baseline never ran is not short: its goals are new.
+        assert!(!short_in(&b, "new", "recall", 0.9, Side::Min));
     }
 
     #[test]

@@ -150,16 +150,30 @@ fn the_gate_fails_on_a_significant_drop_from_the_baseline_and_names_it() {
 
 #[test]
 fn the_baseline_holds_every_bound_of_the_library() {
+    // The baseline holds every metric defined on some seed of each scenario, bounded or
+    // not: a bounded metric absent from a scenario's entry was undefined on every seed
+    // then (no touch matched: no latency), which the gate takes as short. So the test is
+    // that every scenario is there and every bounded metric is known to the baseline.
     let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
     let b = vts::gate::Baseline::load(&std::path::Path::new(&dir).join("baseline.json"))
         .expect("scenarios/baseline.json (vts regress --update-baseline)");
     assert!(b.seeds >= 3, "the gate runs on at least 3 seeds");
+    let known: std::collections::BTreeSet<&str> = b
+        .scenarios
+        .values()
+        .flat_map(|m| m.keys().map(String::as_str))
+        .collect();
     for (path, sc) in vts::evaluate::library(std::path::Path::new(&dir)).expect("library") {
-        let have = b.scenarios.get(&sc.name);
+        assert!(
+            b.scenarios.contains_key(&sc.name),
+            "{}: not in the baseline; run vts regress --update-baseline",
+            path.display()
+        );
         for (k, _) in sc.expect.bounds() {
             assert!(
-                have.is_some_and(|m| m.contains_key(k.metric())),
-                "{}: {} ({}) is not in the baseline; run vts regress --update-baseline",
+                known.contains(k.metric()),
+                "{}: {} ({}) is in no scenario of the baseline; run vts regress \
+                 --update-baseline",
                 path.display(),
                 k.metric(),
                 k.key
