@@ -1,8 +1,8 @@
 //! The fingertip's depth, filtered with the sensor's own noise: what the touch test reads.
 //!
 //! The image filters ([`super::PointFilter`]) smooth where the pointer is; the touch state
-//! depends on the fingertip's depth, whose noise grows with distance (at 2.5 m a Zcam's
-//! fingertip depth scatters by ±20 mm from frame to frame). This filter is a
+//! depends on the fingertip's depth, whose noise grows with distance (at 2.2 m a Zcam's
+//! fingertip depth scattered by ±30 mm from frame to frame in `tall-user-far`). This filter is a
 //! constant-velocity Kalman filter on the fingertip's z (mm, mm/s) with
 //!
 //! - measurement variance `R = σ̂²`, where `σ̂` is the fingertip depth's own noise, estimated
