@@ -452,6 +452,17 @@ mod tests {
             .entry("tap".into())
             .or_default()
             .insert("recall".into(), stat(3, 0.9, 0.01));
+        // Means a fast float parser reads back 1 ulp off (a rewritten baseline then
+        // changed every scenario it kept).
+        for (i, m) in [0.9934640522875817, 10.577570020257623, 0.9878048780487805]
+            .into_iter()
+            .enumerate()
+        {
+            b.scenarios
+                .entry("tap".into())
+                .or_default()
+                .insert(format!("m{i}"), stat(3, m, 0.009297862649989575));
+        }
         let dir = tempfile::tempdir().expect("tmp");
         let p = dir.path().join("baseline.json");
         std::fs::write(&p, b.to_json()).expect("write");

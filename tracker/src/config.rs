@@ -45,6 +45,11 @@ pub struct AssocConfig {
     /// seen again within it keeps its id (occlusion, a noisy frame, a fingertip dropping
     /// out). Then `left` is sent, and its id is never used again.
     pub coast_s: f32,
+    /// Longest a confirmed track coasts while *hidden* by another hand, s: its last
+    /// position or its prediction lies within `gate_mm` of the box of a hand measured this
+    /// frame (hands crossing, one behind the other or merged with it into one region). The
+    /// hand is there, out of sight behind its neighbour, rather than gone.
+    pub hidden_coast_s: f32,
     /// Frames in a row a new track must be measured in before it is reported and
     /// `entered` is sent (1: at once). A track that misses a frame before that is dropped:
     /// a one-frame fragment never becomes a hand. Tracks already confirmed are not delayed.
@@ -57,6 +62,7 @@ impl Default for AssocConfig {
             gate_mm: 150.0,
             gate_growth_mm_per_s: 2000.0,
             coast_s: 0.5,
+            hidden_coast_s: 2.0,
             confirm_frames: 2,
         }
     }
@@ -334,6 +340,13 @@ impl TrackerConfig {
             return Err(TrackerError::Config {
                 key: "association.coast_s",
                 value: a.coast_s.to_string(),
+                expected: "0 to 10 s",
+            });
+        }
+        if !(0.0..=10.0).contains(&a.hidden_coast_s) {
+            return Err(TrackerError::Config {
+                key: "association.hidden_coast_s",
+                value: a.hidden_coast_s.to_string(),
                 expected: "0 to 10 s",
             });
         }

@@ -35,6 +35,8 @@ pub struct Blob {
     pub tip_mm: [f32; 3],
     /// Nearest depth of the component, mm.
     pub nearest_mm: u16,
+    /// Bounding box, pixels: `[x0, y0, x1, y1]`, inclusive.
+    pub bbox_px: [u32; 4],
 }
 
 /// Measures component `label` (1-based, `c` its statistics).
@@ -107,5 +109,6 @@ pub fn measure(
         tip_px: [(tu / tn) as f32, (tv / tn) as f32],
         tip_mm: tp.map(|v| (v / tn) as f32),
         nearest_mm: if count > 0 { nearest } else { 0 },
+        bbox_px: c.bbox,
     }
 }

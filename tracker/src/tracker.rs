@@ -349,6 +349,8 @@ impl Tracker {
         let n_cands = candidates(blobs, |z| rays.mm_per_px(z), &mut cands);
         let assignment = assoc::associate(&gates[..n_tracks], &cands[..n_cands]);
         let taken = self.tracks.update(&assignment, blobs, dt);
+        self.tracks
+            .mark_hidden(&self.cfg, blobs, &cands[..n_cands], &taken);
         let fresh = (0..blobs.len()).filter(|&mi| !taken[mi]).count();
         self.tracks.retire(&self.cfg, fresh, &mut sink);
         self.tracks.spawn(

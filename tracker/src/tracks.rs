@@ -6,7 +6,8 @@
 //! track that misses frames *coasts* on its filter's prediction while its gate widens
 //! ([`crate::assoc::Gate`]); a hand seen where it predicts within `coast_s` re-acquires it
 //! and keeps its id and side. After `coast_s` it *retires* with `left` (and `touch_up` if
-//! it was touching). Ids count up and are never reused, not even after [`Tracks::clear`].
+//! it was touching); a track *hidden* by a hand still measured beside it (crossing hands)
+//! coasts up to `hidden_coast_s` instead. Ids count up and are never reused, not even after [`Tracks::clear`].
 
 use crate::assoc::{Candidate, Gate, MAX};
 use crate::config::TrackerConfig;
@@ -33,6 +34,8 @@ pub struct Track {
     pub missed: u32,
     /// Time since the last measurement, less the frame it was taken in, s.
     pub lost_s: f32,
+    /// Lost next to a hand measured this frame (see `association.hidden_coast_s`).
+    pub hidden: bool,
     /// Frames measured in a row while tentative.
     pub seen: u32,
     /// Reported (after `confirm_frames`).
@@ -143,20 +146,41 @@ impl Tracks {
         taken
     }
 
+    /// Marks each track lost this frame that is hidden by a measured hand: its last
+    /// position or its prediction within `gate_mm` of the hand's box.
+    pub fn mark_hidden(
+        &mut self,
+        cfg: &TrackerConfig,
+        blobs: &[Blob],
+        cands: &[Candidate],
+        taken: &[bool; MAX],
+    ) {
+        for tr in &mut self.list {
+            tr.hidden = tr.matched.is_none()
+                && blobs.iter().zip(cands).zip(taken).any(|((b, c), &t)| {
+                    let margin = cfg.association.gate_mm / c.mm_per_px;
+                    t && (in_box(b.bbox_px, margin, tr.last_px)
+                        || in_box(b.bbox_px, margin, tr.predicted))
+                });
+        }
+    }
+
     /// Drops tentative tracks that missed, and retires confirmed ones lost longer than
     /// `coast_s`; a coasting track also gives way to a new hand when every slot is taken
     /// (the hand it stood for is more likely that new one). `fresh`: measurements no track
     /// took.
     pub fn retire(&mut self, cfg: &TrackerConfig, fresh: usize, sink: &mut EventSink) {
         let coast_s = cfg.association.coast_s;
-        let expired = |t: &Track| t.missed > 0 && t.lost_s > coast_s;
+        let hidden_coast_s = cfg.association.hidden_coast_s.max(coast_s);
+        let expired =
+            |t: &Track| t.missed > 0 && t.lost_s > if t.hidden { hidden_coast_s } else { coast_s };
         self.list.retain(|tr| tr.confirmed || tr.missed == 0);
         let live = self.list.iter().filter(|t| !expired(t)).count();
         for _ in 0..(live + fresh).saturating_sub(cfg.max_hands) {
             let coasting = self
                 .list
                 .iter_mut()
-                .filter(|t| t.missed > 0 && t.lost_s <= coast_s)
+                .filter(|t| t.missed > 0 && !expired(t))
                 .max_by(|a, b| a.lost_s.total_cmp(&b.lost_s));
             match coasting {
                 Some(t) => t.lost_s = f32::INFINITY,
@@ -207,6 +231,7 @@ impl Tracks {
                 touch: TouchTracker::default(),
                 missed: 0,
                 lost_s: 0.0,
+                hidden: false,
                 seen: 0,
                 confirmed: false,
                 predicted: b.tip_px,
@@ -230,6 +255,12 @@ impl Tracks {
         }
         self.list.sort_unstable_by_key(|t| t.id);
     }
+}
+
+/// Whether `p` lies in `bbox` (inclusive pixels) grown by `margin` pixels.
+fn in_box(bbox: [u32; 4], margin: f32, p: [f32; 2]) -> bool {
+    let [x0, y0, x1, y1] = bbox.map(|v| v as f32);
+    p[0] >= x0 - margin && p[0] <= x1 + margin && p[1] >= y0 - margin && p[1] <= y1 + margin
 }
 
 /// The candidates the association matches: each blob's fingertip and image scale.

@@ -1,6 +1,7 @@
 //! Identity over gaps and crossings: a hand hidden for up to `coast_s` comes back with its
 //! id and side, a hand gone longer comes back with a new id (never a reused one), and two
-//! hands that cross keep theirs.
+//! hands that cross keep theirs; a hand hidden beside another coasts up to
+//! `hidden_coast_s`.
 
 mod common;
 
@@ -117,4 +118,41 @@ fn two_hands_that_cross_keep_their_ids() {
     // The id on the image's left at the start is on its right at the end.
     assert_eq!(start[0].0, end[1].0, "{start:?} → {end:?}");
     assert_eq!(start[1].0, end[0].0, "{start:?} → {end:?}");
+}
+
+#[test]
+fn a_hand_hidden_beside_another_coasts_longer_than_one_gone_alone() {
+    // Hand b is out of sight for 1 s (30 frames, over coast_s = 0.5 s, under
+    // hidden_coast_s = 2 s): beside hand a (within gate_mm of a's box: behind it, or
+    // merged into its region) it keeps its id; far from any hand it gets a new one.
+    let run = |bx: f32| {
+        track(100, |i| {
+            let mut v = vec![hand(100.0, 120.0)];
+            if !(30..60).contains(&i) {
+                v.push(hand(bx, 120.0));
+            }
+            v
+        })
+    };
+    let ids_of_b = |frames: &[Vec<(u32, Side, f32)>], r: std::ops::Range<usize>| {
+        frames[r]
+            .iter()
+            .flatten()
+            .filter(|h| h.2 > 125.0)
+            .map(|h| h.0)
+            .collect::<BTreeSet<u32>>()
+    };
+    let (beside, events) = run(150.0);
+    let before = ids_of_b(&beside, 10..30);
+    assert_eq!(before.len(), 1, "{events:?}");
+    assert_eq!(ids_of_b(&beside, 62..100), before, "{events:?}");
+    assert!(
+        !events.iter().any(|e| e.1 == EventKind::Left),
+        "no hand left: {events:?}"
+    );
+    let (apart, events) = run(260.0);
+    let before = ids_of_b(&apart, 10..30);
+    let after = ids_of_b(&apart, 62..100);
+    assert_eq!((before.len(), after.len()), (1, 1), "{events:?}");
+    assert!(before.is_disjoint(&after), "a new id: {events:?}");
 }

@@ -14,8 +14,12 @@
 //!    occluded, less than `max_edge` lies on the image's edge, it touches
 //!    no region kept before (at any depth step: that would be the hand's own arm; the
 //!    region is then recorded as that arm, so what touches it is passed over too), and its
-//!    seed is not at the image's edge. A region rejected at the image's edge has its whole
-//!    surface within the band passed over (its other seeds would grow more of the same). A region too large or too cut is tried once more
+//!    seed is not at the image's edge. A region that touches a kept one at least 100 mm
+//!    (`DISTAL_MM`) from its seed, and goes on (cut edges and contacts) only on one side
+//!    of it, is a second hand lying against the first one's forearm (crossing arms): its
+//!    contacts count as cut, and it is judged as any other. A region rejected at the
+//!    image's edge has its whole surface within the band passed over (its other seeds
+//!    would grow more of the same). A region too large or too cut is tried once more
 //!    from the same seed with a band reaching 70 % of the way to the body, at most the
 //!    full band (a hand held close to the body shows a shallower step), when the seed is
 //!    at least `close_gap_mm` in front of the body (nearer, it is the torso's own front).
@@ -70,6 +74,27 @@ const EXTREMITY_MAX_AREA_MM2: f32 = 21_000.0;
 /// the torso (chest depth is under 30 cm even for large men, ANSUR II 2012). Farther is an
 /// elbow or an arm hanging behind the body, not a hand reaching toward the planes.
 const EXTREMITY_MAX_BEHIND_MM: f32 = 150.0;
+
+/// Least distance from a region's seed to where it meets a hand kept before for the region
+/// to be a hand of its own (with `MIN_ONE_SIDED`), mm: its fingers and half its palm lie between (a middle finger
+/// is 8 cm long and a palm 11 cm, ANSUR II 2012 medians), where a kept hand's own arm meets
+/// it at the seed (the seed is the arm's point nearest the camera, just past the hand).
+const DISTAL_MM: f32 = 100.0;
+
+/// Least mean resultant length of the directions from a region's seed to where its surface
+/// goes on (cut edges and contacts) for the seed to be a distal end: a hand goes on into
+/// its wrist only, a piece of a limb on both sides of its seed (resultant near 0).
+const MIN_ONE_SIDED: f32 = 0.5;
+
+/// Adds the unit vector along `d` (image plane, mm) to `sum`, counting it in `n`.
+fn add_direction(sum: &mut [f32; 2], n: &mut u32, d: [f32; 2]) {
+    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if len > 0.0 {
+        sum[0] += d[0] / len;
+        sum[1] += d[1] / len;
+        *n += 1;
+    }
+}
 
 /// Squared 3D distance, mm².
 fn distance2(a: [f32; 3], b: [f32; 3]) -> f32 {
@@ -626,7 +651,12 @@ impl DepthStep {
         let extent2 = cfg.extent_mm * cfg.extent_mm;
         let step = cfg.step_mm;
         let (mut clean, mut cut, mut occluded, mut edge) = (0u32, 0u32, 0u32, 0u32);
-        let mut joins = false;
+        // Where the surface goes on (cut, or into a kept hand's region): how far the
+        // nearest contact with a kept hand is, and the directions from the seed to both.
+        let mut contact = 0u32;
+        let mut contact_min2 = f32::MAX;
+        let mut onward = [0.0f32; 2];
+        let mut onward_n = 0u32;
         let mut area = 0.0f32;
         let mm_per_px2 = {
             let k = rays.mm_per_px(1.0);
@@ -669,7 +699,13 @@ impl DepthStep {
                 // Touching a hand kept before, at any depth step: this is its arm or the
                 // body behind it.
                 if self.kept.contains(&sq) {
-                    joins = true;
+                    contact += 1;
+                    let c = pinhole(x, y, zp);
+                    let r2 = (c[0] - sp[0]).powi(2)
+                        + (c[1] - sp[1]).powi(2)
+                        + (zp - seed_z as f32).powi(2);
+                    contact_min2 = contact_min2.min(r2);
+                    add_direction(&mut onward, &mut onward_n, [c[0] - sp[0], c[1] - sp[1]]);
                     continue;
                 }
                 let zq = d[q] as f32;
@@ -692,6 +728,7 @@ impl DepthStep {
                 let (dx, dy) = (qp[0] - sp[0], qp[1] - sp[1]);
                 if zq > far || dx * dx + dy * dy > extent2 {
                     cut += 1;
+                    add_direction(&mut onward, &mut onward_n, [dx, dy]);
                     continue;
                 }
                 self.stamp[q] = stamp;
@@ -701,6 +738,17 @@ impl DepthStep {
                 return Verdict::TooBigOrCut;
             }
         }
+        // A region that meets a kept hand's far from its own seed, with everything it goes
+        // on into on one side, is a second hand (its distal end is its own) that touches
+        // the first one's arm: the contact is where its surface goes on, a cut.
+        let one_sided = onward_n > 0
+            && (onward[0] * onward[0] + onward[1] * onward[1]).sqrt()
+                >= MIN_ONE_SIDED * onward_n as f32;
+        let joins = contact > 0;
+        let distal = joins && contact_min2 >= DISTAL_MM * DISTAL_MM && one_sided;
+        if distal {
+            cut += contact;
+        }
         let border = (clean + cut + occluded + edge).max(1) as f32;
         let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
         if area > max_area || cut as f32 > max_cut * border {
@@ -709,7 +757,7 @@ impl DepthStep {
         if at_edge || edge as f32 > max_edge * border {
             return Verdict::AtEdge;
         }
-        if joins {
+        if joins && !distal {
             return Verdict::Joins;
         }
         if area < cfg.min_area_mm2
