@@ -38,6 +38,11 @@
 //! extent: the hand goes on into the forearm), no larger than an open hand, not more than
 //! half a chest depth behind the body, and not within a forearm behind a kept hand.
 //!
+//! A region smaller than a hand but otherwise one, of at least `MIN_FINGERTIP_PX` pixels,
+//! is remembered as a fragment: a later region that meets it across a step toward the
+//! camera takes it in and grows on from it. That is a fingertip pointing at the camera,
+//! parted from its hand by the finger's steep side; the fingertip is then read on it.
+//!
 //! Seeds of either kind must pass the frame's amplitude test ([`crate::reflectivity`]):
 //! a seed on a wrapped surface would spend an attempt.
 //!
@@ -85,6 +90,13 @@ const DISTAL_MM: f32 = 100.0;
 /// goes on (cut edges and contacts) for the seed to be a distal end: a hand goes on into
 /// its wrist only, a piece of a limb on both sides of its seed (resultant near 0).
 const MIN_ONE_SIDED: f32 = 0.5;
+
+/// Fewest pixels of a fragment nearer than a hand and beside it that is taken in as the
+/// hand's fingertip, more than half a 5×5 window. A fingertip pointing at the camera, parted
+/// from its hand by the finger's steep side, covers 25–40 pixels at 1 m (fast-taps); what
+/// depth noise leaves beside a hand at 2 m and beyond is 1–11 pixels (far-user-raise), and
+/// taken in it would read the fingertip 50–90 mm too near.
+const MIN_FINGERTIP_PX: usize = 13;
 
 /// Adds the unit vector along `d` (image plane, mm) to `sum`, counting it in `n`.
 fn add_direction(sum: &mut [f32; 2], n: &mut u32, d: [f32; 2]) {
@@ -199,6 +211,8 @@ pub struct DepthStep {
     region: Vec<u32>,
     /// Stamps of the regions kept this frame and of the arms that touch them, in order.
     kept: Vec<u32>,
+    /// Stamps of this frame's regions smaller than a hand ([`Verdict::Small`]).
+    fragments: Vec<u32>,
     /// The kept regions' seeds (their nearest points), camera frame, mm.
     kept_seeds: Vec<[f32; 3]>,
     /// Chamfer distances over the bounding box of the region being measured.
@@ -218,6 +232,9 @@ enum Verdict {
     AtEdge,
     /// Touches a hand kept before: its arm (or the body behind it).
     Joins,
+    /// Smaller than a hand, and otherwise one: a fingertip that a steep step parts from its
+    /// hand (a finger pointing at the camera), to be taken in by the hand grown next to it.
+    Small,
     No,
 }
 
@@ -226,6 +243,7 @@ impl DepthStep {
         if self.next_stamp == u32::MAX {
             self.stamp.fill(0);
             self.kept.clear();
+            self.fragments.clear();
             self.next_stamp = 0;
         }
         self.next_stamp += 1;
@@ -258,8 +276,10 @@ impl DepthStep {
         }
         self.kept.clear();
         self.kept_seeds.clear();
+        self.fragments.clear();
         // Worst cases, once: a warm tracker never allocates here.
         self.kept.reserve(attempts_for(max_hands) + max_hands);
+        self.fragments.reserve(attempts_for(max_hands) + max_hands);
         self.kept_seeds.reserve(max_hands);
         self.region.clear();
         self.region.reserve(w * h);
@@ -370,6 +390,8 @@ impl DepthStep {
             } else if verdict == Verdict::Joins {
                 // A kept hand's arm: what touches it is that hand's too.
                 self.kept.push(self.next_stamp);
+            } else if verdict == Verdict::Small && self.region.len() >= MIN_FINGERTIP_PX {
+                self.fragments.push(self.next_stamp);
             } else if verdict == Verdict::AtEdge {
                 // The rest of this surface within the band is cut by the image's edge too:
                 // its seeds would grow more of the same (a desk's front edge along the image
@@ -721,15 +743,20 @@ impl DepthStep {
                     continue;
                 }
                 if zq < zp - step {
-                    occluded += 1;
-                    continue;
-                }
-                let qp = pinhole(qx, qy, zq);
-                let (dx, dy) = (qp[0] - sp[0], qp[1] - sp[1]);
-                if zq > far || dx * dx + dy * dy > extent2 {
-                    cut += 1;
-                    add_direction(&mut onward, &mut onward_n, [dx, dy]);
-                    continue;
+                    // A fragment nearer than this region and beside it is its fingertip,
+                    // parted by the finger's steep side: taken in (and grown on from).
+                    if !self.fragments.contains(&sq) {
+                        occluded += 1;
+                        continue;
+                    }
+                } else {
+                    let qp = pinhole(qx, qy, zq);
+                    let (dx, dy) = (qp[0] - sp[0], qp[1] - sp[1]);
+                    if zq > far || dx * dx + dy * dy > extent2 {
+                        cut += 1;
+                        add_direction(&mut onward, &mut onward_n, [dx, dy]);
+                        continue;
+                    }
                 }
                 self.stamp[q] = stamp;
                 self.region.push(q as u32);
@@ -760,8 +787,10 @@ impl DepthStep {
         if joins && !distal {
             return Verdict::Joins;
         }
-        if area < cfg.min_area_mm2
-            || occluded as f32 > cfg.max_occluded * border
+        if area < cfg.min_area_mm2 {
+            return Verdict::Small;
+        }
+        if occluded as f32 > cfg.max_occluded * border
             || invalid as f32 > max_invalid * border && (cut as f32) < MIN_WRIST * border
             || self.could_be_thick(cfg, rays, far)
                 && self.thickness_mm(depth, rays) > cfg.max_thickness_mm

@@ -1,0 +1,72 @@
+//! A finger pointing at the camera: its tip stands out of the hand by more than the depth
+//! step (the finger's side is seen edge-on), so it is a region of its own, too small for a
+//! hand. The hand grown beside it takes it in, and the fingertip is read there; a speck of
+//! noise as near is not taken for a fingertip.
+
+mod common;
+
+use vts_camera::{DepthFrame, DepthKind, DepthSamples};
+use vts_tracker::{Tracker, TrackerConfig};
+
+const W: u32 = 320;
+const H: u32 = 240;
+/// The palm's depth, mm.
+const PALM_MM: u16 = 1000;
+/// The fingertip's, mm: 60 mm nearer (more than the 40 mm depth step).
+const TIP_MM: u16 = 940;
+
+/// A body at 1.4 m, a palm (a disc of 22 px at 1 m) in front of it and, at `(150, 110)`,
+/// something nearer: a fingertip disc of radius `r_px`, or a square speck of `r_px` pixels.
+fn hand_with(near: impl Fn(i32, i32) -> bool) -> DepthFrame {
+    let mut v = vec![0u16; (W * H) as usize];
+    for y in 0..H as i32 {
+        for x in 0..W as i32 {
+            let i = (y as u32 * W + x as u32) as usize;
+            if (60..260).contains(&x) && y > 48 {
+                v[i] = 1400;
+            }
+            if (x - 160).pow(2) + (y - 115).pow(2) <= 22 * 22 {
+                v[i] = PALM_MM;
+            }
+            if near(x - 150, y - 110) {
+                v[i] = TIP_MM;
+            }
+        }
+    }
+    DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
+        .expect("frame")
+}
+
+fn tips(frame: &DepthFrame) -> Vec<([f32; 2], f32)> {
+    let mut t =
+        Tracker::new(TrackerConfig::default(), common::intrinsics(W, H), W, H).expect("tracker");
+    t.detect(frame)
+        .expect("detect")
+        .iter()
+        .map(|b| (b.tip_px, b.tip_mm[2]))
+        .collect()
+}
+
+#[test]
+fn a_fingertip_parted_by_a_step_is_the_hands_tip() {
+    // A fingertip 18 mm across at 1 m: 4 px in radius, about 50 px.
+    let found = tips(&hand_with(|dx, dy| dx * dx + dy * dy <= 16));
+    assert_eq!(found.len(), 1, "one hand: {found:?}");
+    let (px, z) = found[0];
+    assert!((z - TIP_MM as f32).abs() < 10.0, "tip depth {z}");
+    assert!(
+        (px[0] - 150.0).abs() < 2.0 && (px[1] - 110.0).abs() < 2.0,
+        "{px:?}"
+    );
+}
+
+#[test]
+fn a_speck_of_noise_as_near_is_not_a_fingertip() {
+    // 3 × 3 pixels: what the 3×3 median leaves of it is under `MIN_FINGERTIP_PX`.
+    let found = tips(&hand_with(|dx, dy| {
+        (0..3).contains(&dx) && (0..3).contains(&dy)
+    }));
+    assert_eq!(found.len(), 1, "one hand: {found:?}");
+    let (_, z) = found[0];
+    assert!((z - PALM_MM as f32).abs() < 10.0, "tip depth {z}");
+}
