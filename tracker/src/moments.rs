@@ -6,13 +6,31 @@
 //!   +x axis toward +y;
 //! - area in pixels and in mm² (each pixel `(z/fx)·(z/fy)`);
 //! - fingertip: the component's point nearest the touch plane (smallest signed distance),
-//!   refined as the mean of its pixels within `tip_band_mm` of that distance; its pixel
-//!   position and 3D point (mm).
+//!   refined as the mean of its pixels within `tip_band_mm` of that distance (its pixel
+//!   position), moved along the plane's normal to the mean distance of the band's nearest
+//!   half (at most 8 pixels: the apex of the fingertip's dome, where the band's mean lies
+//!   up to 10 mm behind it); its 3D point (mm).
 
 use crate::geometry::PixelRays;
 use crate::image::{DepthImage, Image};
 use crate::label::Component;
 use crate::plane::Plane;
+
+/// Nearest pixels whose mean signed distance is the fingertip's apex.
+const TIP_DEPTH_SAMPLES: usize = 4;
+
+/// Keeps the `N` smallest values seen in `smallest`, in increasing order.
+fn insert_smallest<const N: usize>(smallest: &mut [f32; N], v: f32) {
+    if v >= smallest[N - 1] {
+        return;
+    }
+    let mut i = N - 1;
+    while i > 0 && smallest[i - 1] > v {
+        smallest[i] = smallest[i - 1];
+        i -= 1;
+    }
+    smallest[i] = v;
+}
 
 /// One hand candidate measured in one frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -57,6 +75,8 @@ pub fn measure(
     let orientation = 0.5 * (2.0 * mu11).atan2(mu20 - mu02);
     let [x0, y0, x1, y1] = c.bbox.map(|v| v as usize);
     let mut best = f32::INFINITY;
+    // The smallest signed distances, in order.
+    let mut smallest = [f32::INFINITY; TIP_DEPTH_SAMPLES];
     let (mut sum_z, mut count, mut area_mm2) = (0.0f64, 0u32, 0.0f64);
     let mut nearest = u16::MAX;
     let k = rays.mm_per_px(1.0) as f64;
@@ -68,6 +88,7 @@ pub fn measure(
             }
             let s = touch.signed_distance(rays.point_mm(x0 + i, y, z as f32));
             best = best.min(s);
+            insert_smallest(&mut smallest, s);
             sum_z += z as f64;
             count += 1;
             area_mm2 += (z as f64 * k) * (z as f64 * k);
@@ -99,6 +120,15 @@ pub fn measure(
     }
     let tn = tn.max(1) as f64;
     let centroid_px = [cx as f32, cy as f32];
+    // The band's mean lies behind the fingertip's apex (the band takes in the sides of the
+    // fingertip's dome and of the finger): it is moved along the normal to the mean
+    // distance of the band's nearest half, at most `TIP_DEPTH_SAMPLES` pixels (more
+    // average the noise, fewer keep to the apex).
+    let band_mean = tp.map(|v| (v / tn) as f32);
+    let n_near = (tn as usize).div_ceil(2).min(TIP_DEPTH_SAMPLES);
+    let apex = smallest[..n_near].iter().sum::<f32>() / n_near as f32;
+    let lift = touch.signed_distance(band_mean) - apex;
+    let tip_mm = [0, 1, 2].map(|a| band_mean[a] - touch.normal[a] * lift);
     Blob {
         label,
         area_px: c.area,
@@ -107,8 +137,28 @@ pub fn measure(
         centroid_mm: rays.point_at_mm(centroid_px[0], centroid_px[1], mean_z),
         orientation_rad: orientation as f32,
         tip_px: [(tu / tn) as f32, (tv / tn) as f32],
-        tip_mm: tp.map(|v| (v / tn) as f32),
+        tip_mm,
         nearest_mm: if count > 0 { nearest } else { 0 },
         bbox_px: c.bbox,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::insert_smallest;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn insert_smallest_keeps_the_smallest_in_order(v in prop::collection::vec(-1e4f32..1e4, 0..60)) {
+            let mut smallest = [f32::INFINITY; 8];
+            for &x in &v {
+                insert_smallest(&mut smallest, x);
+            }
+            let mut sorted = v.clone();
+            sorted.sort_by(f32::total_cmp);
+            sorted.resize(8.max(sorted.len()), f32::INFINITY);
+            prop_assert_eq!(&smallest[..], &sorted[..8]);
+        }
     }
 }

@@ -70,3 +70,37 @@ fn a_speck_of_noise_as_near_is_not_a_fingertip() {
     let (_, z) = found[0];
     assert!((z - PALM_MM as f32).abs() < 10.0, "tip depth {z}");
 }
+
+#[test]
+fn the_fingertip_depth_is_its_apex_not_the_mean_of_the_band() {
+    // A finger end-on: a hemisphere of 9 mm radius (3.8 px at 0.94 m) on a palm.
+    // The pixels within `tip_band_mm` (15 mm) of the apex cover the whole dome, whose
+    // mean (after the median) lies 2.8 mm behind the apex; the fingertip is read at it.
+    let r_px = 9.0 * common::intrinsics(W, H).fx / 940.0;
+    let found = tips(&{
+        let mut v = vec![0u16; (W * H) as usize];
+        for y in 0..H as i32 {
+            for x in 0..W as i32 {
+                let i = (y as u32 * W + x as u32) as usize;
+                if (60..260).contains(&x) && y > 48 {
+                    v[i] = 1400;
+                }
+                if (x - 160).pow(2) + (y - 115).pow(2) <= 22 * 22 {
+                    v[i] = PALM_MM;
+                }
+                let d = (((x - 150).pow(2) + (y - 110).pow(2)) as f32).sqrt() / r_px;
+                if d <= 1.0 {
+                    v[i] = (TIP_MM as f32 + 9.0 * (1.0 - (1.0 - d * d).sqrt())) as u16;
+                }
+            }
+        }
+        DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
+            .expect("frame")
+    });
+    assert_eq!(found.len(), 1, "{found:?}");
+    let z = found[0].1;
+    assert!(
+        (z - TIP_MM as f32).abs() < 1.0,
+        "tip depth {z}, apex {TIP_MM}"
+    );
+}
