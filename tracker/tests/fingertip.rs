@@ -15,9 +15,9 @@ const PALM_MM: u16 = 1000;
 /// The fingertip's, mm: 60 mm nearer (more than the 40 mm depth step).
 const TIP_MM: u16 = 940;
 
-/// A body at 1.4 m, a palm (a disc of 22 px at 1 m) in front of it and, at `(150, 110)`,
-/// something nearer: a fingertip disc of radius `r_px`, or a square speck of `r_px` pixels.
-fn hand_with(near: impl Fn(i32, i32) -> bool) -> DepthFrame {
+/// A body at 1.4 m, a palm (a disc of 22 px at 1 m) in front of it and, around
+/// `(150, 110)`, something nearer: `near(dx, dy)` mm where it is there.
+fn hand_with(near: impl Fn(i32, i32) -> Option<u16>) -> DepthFrame {
     let mut v = vec![0u16; (W * H) as usize];
     for y in 0..H as i32 {
         for x in 0..W as i32 {
@@ -28,8 +28,8 @@ fn hand_with(near: impl Fn(i32, i32) -> bool) -> DepthFrame {
             if (x - 160).pow(2) + (y - 115).pow(2) <= 22 * 22 {
                 v[i] = PALM_MM;
             }
-            if near(x - 150, y - 110) {
-                v[i] = TIP_MM;
+            if let Some(z) = near(x - 150, y - 110) {
+                v[i] = z;
             }
         }
     }
@@ -50,7 +50,9 @@ fn tips(frame: &DepthFrame) -> Vec<([f32; 2], f32)> {
 #[test]
 fn a_fingertip_parted_by_a_step_is_the_hands_tip() {
     // A fingertip 18 mm across at 1 m: 4 px in radius, about 50 px.
-    let found = tips(&hand_with(|dx, dy| dx * dx + dy * dy <= 16));
+    let found = tips(&hand_with(|dx, dy| {
+        (dx * dx + dy * dy <= 16).then_some(TIP_MM)
+    }));
     assert_eq!(found.len(), 1, "one hand: {found:?}");
     let (px, z) = found[0];
     assert!((z - TIP_MM as f32).abs() < 10.0, "tip depth {z}");
@@ -64,7 +66,7 @@ fn a_fingertip_parted_by_a_step_is_the_hands_tip() {
 fn a_speck_of_noise_as_near_is_not_a_fingertip() {
     // 3 × 3 pixels: what the 3×3 median leaves of it is under `MIN_FINGERTIP_PX`.
     let found = tips(&hand_with(|dx, dy| {
-        (0..3).contains(&dx) && (0..3).contains(&dy)
+        ((0..3).contains(&dx) && (0..3).contains(&dy)).then_some(TIP_MM)
     }));
     assert_eq!(found.len(), 1, "one hand: {found:?}");
     let (_, z) = found[0];
@@ -77,26 +79,10 @@ fn the_fingertip_depth_is_its_apex_not_the_mean_of_the_band() {
     // The pixels within `tip_band_mm` (15 mm) of the apex cover the whole dome, whose
     // mean (after the median) lies 2.8 mm behind the apex; the fingertip is read at it.
     let r_px = 9.0 * common::intrinsics(W, H).fx / 940.0;
-    let found = tips(&{
-        let mut v = vec![0u16; (W * H) as usize];
-        for y in 0..H as i32 {
-            for x in 0..W as i32 {
-                let i = (y as u32 * W + x as u32) as usize;
-                if (60..260).contains(&x) && y > 48 {
-                    v[i] = 1400;
-                }
-                if (x - 160).pow(2) + (y - 115).pow(2) <= 22 * 22 {
-                    v[i] = PALM_MM;
-                }
-                let d = (((x - 150).pow(2) + (y - 110).pow(2)) as f32).sqrt() / r_px;
-                if d <= 1.0 {
-                    v[i] = (TIP_MM as f32 + 9.0 * (1.0 - (1.0 - d * d).sqrt())) as u16;
-                }
-            }
-        }
-        DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
-            .expect("frame")
-    });
+    let found = tips(&hand_with(|dx, dy| {
+        let d = ((dx * dx + dy * dy) as f32).sqrt() / r_px;
+        (d <= 1.0).then(|| (TIP_MM as f32 + 9.0 * (1.0 - (1.0 - d * d).sqrt())) as u16)
+    }));
     assert_eq!(found.len(), 1, "{found:?}");
     let z = found[0].1;
     assert!(
