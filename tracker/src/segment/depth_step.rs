@@ -86,9 +86,10 @@ const EXTREMITY_MAX_BEHIND_MM: f32 = 150.0;
 /// it at the seed (the seed is the arm's point nearest the camera, just past the hand).
 const DISTAL_MM: f32 = 100.0;
 
-/// Least mean resultant length of the directions from a region's seed to where its surface
-/// goes on (cut edges and contacts) for the seed to be a distal end: a hand goes on into
-/// its wrist only, a piece of a limb on both sides of its seed (resultant near 0).
+/// Least resultant length, relative to their summed lengths, of the vectors from a region's
+/// seed to where its surface goes on (cut edges and contacts) for the seed to be a distal
+/// end: a hand goes on into its wrist only (near 1), a piece of a limb on both sides of
+/// its seed (near 0).
 const MIN_ONE_SIDED: f32 = 0.5;
 
 /// Fewest pixels of a fragment nearer than a hand and beside it that is taken in as the
@@ -98,14 +99,15 @@ const MIN_ONE_SIDED: f32 = 0.5;
 /// taken in it would read the fingertip 50–90 mm too near.
 const MIN_FINGERTIP_PX: usize = 13;
 
-/// Adds the unit vector along `d` (image plane, mm) to `sum`, counting it in `n`.
-fn add_direction(sum: &mut [f32; 2], n: &mut u32, d: [f32; 2]) {
-    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    if len > 0.0 {
-        sum[0] += d[0] / len;
-        sum[1] += d[1] / len;
-        *n += 1;
-    }
+/// Adds `d` (image plane, mm) to `onward[..2]` and its length to `onward[2]`. The length is
+/// `max + 0.4·min` of the components, within 8 % of the Euclidean: a region's border can
+/// hold thousands of cut edges, and a square root and a division each would cost a third
+/// of the growth.
+fn add_onward(onward: &mut [f32; 3], d: [f32; 2]) {
+    let (a, b) = (d[0].abs(), d[1].abs());
+    onward[0] += d[0];
+    onward[1] += d[1];
+    onward[2] += a.max(b) + 0.4 * a.min(b);
 }
 
 /// Squared 3D distance, mm².
@@ -422,28 +424,42 @@ impl DepthStep {
     fn sort_seeds_by_depth(&mut self, depth: &DepthImage) {
         let d = depth.data();
         self.by_depth.clear();
-        let Some(lo) = self.seeds.iter().map(|&s| d[s as usize]).min() else {
+        let (lo, hi) = self.seeds.iter().fold((u16::MAX, 0u16), |(lo, hi), &s| {
+            let z = d[s as usize];
+            (lo.min(z), hi.max(z))
+        });
+        if lo > hi {
             return;
-        };
-        let hi = self
-            .seeds
-            .iter()
-            .map(|&s| d[s as usize])
-            .max()
-            .unwrap_or(lo);
+        }
         self.hist.clear();
         self.hist.resize((hi - lo) as usize + 2, 0);
+        // Neighbouring seeds often share a depth (the camera's codes are coarse): a run of
+        // equal depths is counted, and placed, in a register rather than through memory.
+        let (mut level, mut run) = (0usize, 0u32);
         for &s in &self.seeds {
-            self.hist[(d[s as usize] - lo) as usize + 1] += 1;
+            let l = (d[s as usize] - lo) as usize + 1;
+            if l != level {
+                self.hist[level] += run;
+                (level, run) = (l, 0);
+            }
+            run += 1;
         }
+        self.hist[level] += run;
         for i in 1..self.hist.len() {
             self.hist[i] += self.hist[i - 1];
         }
         self.by_depth.resize(self.seeds.len(), 0);
+        let (mut level, mut slot) = (usize::MAX, 0u32);
         for &s in &self.seeds {
-            let slot = &mut self.hist[(d[s as usize] - lo) as usize];
-            self.by_depth[*slot as usize] = s;
-            *slot += 1;
+            let l = (d[s as usize] - lo) as usize;
+            if l != level {
+                if level != usize::MAX {
+                    self.hist[level] = slot;
+                }
+                (level, slot) = (l, self.hist[l]);
+            }
+            self.by_depth[slot as usize] = s;
+            slot += 1;
         }
     }
 
@@ -677,8 +693,7 @@ impl DepthStep {
         // nearest contact with a kept hand is, and the directions from the seed to both.
         let mut contact = 0u32;
         let mut contact_min2 = f32::MAX;
-        let mut onward = [0.0f32; 2];
-        let mut onward_n = 0u32;
+        let mut onward = [0.0f32; 3];
         let mut area = 0.0f32;
         let mm_per_px2 = {
             let k = rays.mm_per_px(1.0);
@@ -727,7 +742,7 @@ impl DepthStep {
                         + (c[1] - sp[1]).powi(2)
                         + (zp - seed_z as f32).powi(2);
                     contact_min2 = contact_min2.min(r2);
-                    add_direction(&mut onward, &mut onward_n, [c[0] - sp[0], c[1] - sp[1]]);
+                    add_onward(&mut onward, [c[0] - sp[0], c[1] - sp[1]]);
                     continue;
                 }
                 let zq = d[q] as f32;
@@ -754,7 +769,7 @@ impl DepthStep {
                     let (dx, dy) = (qp[0] - sp[0], qp[1] - sp[1]);
                     if zq > far || dx * dx + dy * dy > extent2 {
                         cut += 1;
-                        add_direction(&mut onward, &mut onward_n, [dx, dy]);
+                        add_onward(&mut onward, [dx, dy]);
                         continue;
                     }
                 }
@@ -768,9 +783,8 @@ impl DepthStep {
         // A region that meets a kept hand's far from its own seed, with everything it goes
         // on into on one side, is a second hand (its distal end is its own) that touches
         // the first one's arm: the contact is where its surface goes on, a cut.
-        let one_sided = onward_n > 0
-            && (onward[0] * onward[0] + onward[1] * onward[1]).sqrt()
-                >= MIN_ONE_SIDED * onward_n as f32;
+        let one_sided = onward[2] > 0.0
+            && (onward[0] * onward[0] + onward[1] * onward[1]).sqrt() >= MIN_ONE_SIDED * onward[2];
         let joins = contact > 0;
         let distal = joins && contact_min2 >= DISTAL_MM * DISTAL_MM && one_sided;
         if distal {
@@ -798,5 +812,32 @@ impl DepthStep {
             return Verdict::No;
         }
         Verdict::Hand
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DepthStep;
+    use crate::image::DepthImage;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The counting sort with runs equals a stable sort by depth (raster order among
+        /// equal depths), on depths with long runs and on scattered ones.
+        #[test]
+        fn seeds_sort_nearest_first_in_raster_order_among_equals(
+            data in prop::collection::vec(prop_oneof![Just(900u16), Just(901), 1u16..3000], 64),
+            pick in prop::collection::vec(any::<bool>(), 64),
+        ) {
+            let depth = DepthImage::from_vec(8, 8, data.clone()).expect("image");
+            let mut ds = DepthStep {
+                seeds: (0..64u32).filter(|&i| pick[i as usize]).collect(),
+                ..Default::default()
+            };
+            ds.sort_seeds_by_depth(&depth);
+            let mut want = ds.seeds.clone();
+            want.sort_by_key(|&s| data[s as usize]);
+            prop_assert_eq!(ds.by_depth, want);
+        }
     }
 }
