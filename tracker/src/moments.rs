@@ -16,6 +16,10 @@ use crate::image::{DepthImage, Image};
 use crate::label::Component;
 use crate::plane::Plane;
 
+/// Rows of a component's box whose smallest distance to the plane is kept (taller boxes'
+/// further rows are all visited by the band's pass).
+const MAX_ROWS: usize = 1024;
+
 /// Nearest pixels whose mean signed distance is the fingertip's apex.
 const TIP_DEPTH_SAMPLES: usize = 4;
 
@@ -80,19 +84,26 @@ pub fn measure(
     let (mut sum_z, mut count, mut area_mm2) = (0.0f64, 0u32, 0.0f64);
     let mut nearest = u16::MAX;
     let k = rays.mm_per_px(1.0) as f64;
+    // Each row's smallest distance: the band's pass visits only the rows that reach it.
+    let mut row_best = [f32::INFINITY; MAX_ROWS];
     for y in y0..=y1 {
         let (lr, dr) = (&labels.row(y)[x0..=x1], &depth.row(y)[x0..=x1]);
+        let mut rb = f32::INFINITY;
         for (i, (&l, &z)) in lr.iter().zip(dr).enumerate() {
             if l != label || z == 0 {
                 continue;
             }
             let s = touch.signed_distance(rays.point_mm(x0 + i, y, z as f32));
-            best = best.min(s);
+            rb = rb.min(s);
             insert_smallest(&mut smallest, s);
             sum_z += z as f64;
             count += 1;
             area_mm2 += (z as f64 * k) * (z as f64 * k);
             nearest = nearest.min(z);
+        }
+        best = best.min(rb);
+        if let Some(r) = row_best.get_mut(y - y0) {
+            *r = rb;
         }
     }
     let mean_z = if count > 0 {
@@ -102,6 +113,12 @@ pub fn measure(
     };
     let (mut tu, mut tv, mut tp, mut tn) = (0.0f64, 0.0f64, [0.0f64; 3], 0u32);
     for y in y0..=y1 {
+        if row_best
+            .get(y - y0)
+            .is_some_and(|&r| r > best + tip_band_mm)
+        {
+            continue;
+        }
         let (lr, dr) = (&labels.row(y)[x0..=x1], &depth.row(y)[x0..=x1]);
         for (i, (&l, &z)) in lr.iter().zip(dr).enumerate() {
             if l != label || z == 0 {
