@@ -167,7 +167,7 @@ pub fn result_of(
 /// and only the truth's hands are kept (scoring reads nothing else), so a run allocates
 /// no per-frame images; [`simulate`] then [`track_frames`] gives the same result.
 pub fn evaluate(sc: &Scenario, settings: &Settings) -> Result<ScenarioResult, HarnessError> {
-    let mut one = evaluate_noise_seeds(sc, settings, &[sc.seed])?;
+    let mut one = evaluate_noise_seeds(sc, settings, &[sc.noise()])?;
     one.pop().ok_or(HarnessError::Interrupted)
 }
 

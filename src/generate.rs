@@ -53,6 +53,7 @@ pub fn generate(
     let config = scenario.sim_config(threads)?;
     let p = config.profile.clone();
     let mut sim = Simulator::new(config)?;
+    sim.set_noise_seed(scenario.noise());
     let meta = RecordingMeta::for_profile(&p);
     let mut writer = RecordingWriter::create(out, meta, writing.replace)?;
     let staging = writer.staging_dir().to_path_buf();

@@ -125,6 +125,10 @@ pub struct Scenario {
     /// The metrics this scenario must meet.
     #[serde(default)]
     pub expect: crate::bounds::Expect,
+    /// The sensor noise's seed when it is not `seed` (the scene stays as `seed` places it):
+    /// `vts run --noise-seed J` sets `vts regress`'s seed `J`. Not read from the file.
+    #[serde(skip)]
+    pub noise_seed: Option<u64>,
 }
 
 /// Only the `[tracker]` table, typed: parsed from the whole scenario text so that its errors
@@ -546,6 +550,11 @@ impl Scenario {
             p.fps = fps;
         }
         Ok(p)
+    }
+
+    /// The seed of the sensor's noise: [`Scenario::noise_seed`], else [`Scenario::seed`].
+    pub fn noise(&self) -> u64 {
+        self.noise_seed.unwrap_or(self.seed)
     }
 
     /// The simulator configuration for `threads` worker threads (0: all cores).

@@ -181,3 +181,64 @@ fn the_baseline_holds_every_bound_of_the_library() {
         }
     }
 }
+
+#[test]
+fn a_run_on_a_noise_seed_scores_what_regress_scores_on_it() {
+    // `vts run --noise-seed 2` reproduces the run `vts regress` counts as seed 2.
+    let (text, _) = scenario("tap");
+    let text = vts::scenario::cut_to(&text, 1.5, "tap").expect("cut");
+    let sc = Scenario::parse(&text, "short tap").expect("scenario");
+    let seeds: Vec<u64> = (0..3).map(|j| vts::gate::seed(sc.seed, j)).collect();
+    let by_regress =
+        vts::evaluate::evaluate_noise_seeds(&sc, &Default::default(), &seeds).expect("evaluate");
+    let tmp = tempfile::tempdir().expect("tmp");
+    let path = tmp.path().join("tap.toml");
+    std::fs::write(&path, &text).expect("scenario");
+    let out = tmp.path().join("run");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vts"))
+        .args([
+            "run",
+            path.to_str().expect("utf-8"),
+            "--quiet",
+            "--noise-seed",
+            "2",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("vts runs");
+    assert!(o.status.code().is_some_and(|c| c <= 2), "{o:?}");
+    let file: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("metrics.json")).expect("metrics"))
+            .expect("json");
+    let want = |k: usize| serde_json::to_value(&by_regress[k].metrics).expect("json");
+    assert_ne!(want(0), want(2), "the seeds differ");
+    // The same frames; the run scores tracks read back from its file (f32 in text), so a
+    // filtered figure may differ in its sixth digit.
+    assert!(
+        same_within(&file["metrics"], &want(2), 1e-4),
+        "{}\nagainst\n{}",
+        file["metrics"],
+        want(2)
+    );
+}
+
+/// Whether `a` and `b` hold the same keys and values, numbers within `rel` of each other.
+fn same_within(a: &serde_json::Value, b: &serde_json::Value, rel: f64) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| same_within(v, w, rel)))
+        }
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (
+                x.as_f64().unwrap_or(f64::NAN),
+                y.as_f64().unwrap_or(f64::NAN),
+            );
+            (x - y).abs() <= rel * x.abs().max(y.abs()).max(1.0)
+        }
+        _ => a == b,
+    }
+}

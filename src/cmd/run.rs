@@ -26,6 +26,10 @@ pub struct RunArgs {
     /// Worker threads for ray casting (0: all cores). Output is the same for any count.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// The sensor's noise as on `vts regress`'s noise seed J (0: the scenario's own seed;
+    /// the scene stays the same), to look into the seed a goal missed on.
+    #[arg(long, value_name = "J")]
+    pub noise_seed: Option<usize>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -40,6 +44,7 @@ impl Default for RunArgs {
             force: false,
             config: Default::default(),
             threads: 0,
+            noise_seed: None,
             quiet: false,
         }
     }
@@ -66,7 +71,10 @@ pub struct InteractArgs {
 
 /// `vts run`: whether the scenario met every bound of its `[expect]`.
 pub fn run(a: RunArgs) -> anyhow::Result<bool> {
-    let loaded = load_scenario(a.scenario.as_deref())?;
+    let mut loaded = load_scenario(a.scenario.as_deref())?;
+    if let Some(j) = a.noise_seed {
+        loaded.0.noise_seed = Some(vts::gate::seed(loaded.0.seed, j));
+    }
     run_loaded(loaded, &a.out, &a.config, a.threads, a.force, a.quiet)
 }
 
