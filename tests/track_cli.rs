@@ -94,6 +94,10 @@ fn settings_merge_over_the_base_and_bad_ones_are_located() {
             "[touch]\nhysteresis_mm = -1.0\n",
             &["s.toml:2:1", "touch.hysteresis_mm", "0 to 1e6"],
         ),
+        (
+            "[touch]\ndecisive_sd = -3.0\n",
+            &["s.toml:2:1", "touch.decisive_sd", "0: always debounce"],
+        ),
         ("max_hands = 0\n", &["s.toml:1:1", "max_hands", "1 to 8"]),
         ("median = \"7x7\"\n", &["s.toml:1:", "7x7", "3x3"]),
         (

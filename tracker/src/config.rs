@@ -367,6 +367,13 @@ impl TrackerConfig {
                 expected: "0 to 1e6",
             });
         }
+        if !(t.decisive_sd >= 0.0 && t.decisive_sd <= 100.0) {
+            return Err(TrackerError::Config {
+                key: "touch.decisive_sd",
+                value: t.decisive_sd.to_string(),
+                expected: "0 to 100 standard deviations (0: always debounce)",
+            });
+        }
         if !(t.pre_push_mm >= 0.0 && t.pre_push_mm <= MAX_SETTING) {
             return Err(TrackerError::Config {
                 key: "touch.pre_push_mm",

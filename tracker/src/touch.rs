@@ -4,7 +4,9 @@
 //! beyond the touch plane it touches. A plane counts as crossed when the fingertip's signed
 //! distance falls below `−hysteresis_mm`, and as left when it rises above
 //! `+hysteresis_mm`; a new state must hold for `debounce_frames` consecutive measured frames
-//! before it is taken. The touch-down position is the pointer's position at the last frame
+//! before it is taken, unless a touch begins or ends with the fingertip past the hysteresis
+//! by more than `decisive_sd` standard deviations of its filtered depth (the debounce waits
+//! out noise; that is not noise). The touch-down position is the pointer's position at the last frame
 //! the fingertip was still `pre_push_mm` in front of the touch plane (from a short history),
 //! so a click lands where the finger pointed before the push moved it.
 //!
@@ -41,6 +43,10 @@ pub struct TouchConfig {
     pub hysteresis_mm: f32,
     /// Consecutive frames a new state must hold.
     pub debounce_frames: u32,
+    /// A touch begins or ends at once, without the debounce, when the fingertip is past the
+    /// touch plane's hysteresis by this many standard deviations of its filtered depth (the
+    /// debounce guards against noise; a crossing that far beyond it is not noise). 0: never.
+    pub decisive_sd: f32,
     /// The touch-down position is taken from the last frame this far in front of the
     /// touch plane, mm.
     pub pre_push_mm: f32,
@@ -57,6 +63,7 @@ impl Default for TouchConfig {
             touch: Plane::at_z(950.0),
             hysteresis_mm: 5.0,
             debounce_frames: 2,
+            decisive_sd: 3.0,
             pre_push_mm: 30.0,
             click_max_s: 1.0,
             screen: ScreenConfig::default(),
@@ -141,19 +148,27 @@ impl TouchTracker {
         }
     }
 
-    /// One measured frame at time `t`: the fingertip `tip_mm` decides the state, the
-    /// pointer (`pointer_px`, `pointer_mm`) is what touch positions report.
+    /// One measured frame at time `t`: the fingertip `tip_mm` (its depth's standard
+    /// deviation `sd_mm`; infinite: unknown) decides the state, the pointer (`pointer_px`,
+    /// `pointer_mm`) is what touch positions report.
     pub fn step(
         &mut self,
         cfg: &TouchConfig,
         t: f64,
-        tip_mm: [f32; 3],
+        (tip_mm, sd_mm): ([f32; 3], f32),
         pointer_px: [f32; 2],
         pointer_mm: [f32; 3],
     ) -> TouchStep {
         let d_hover = cfg.hover.signed_distance(tip_mm);
         let d_touch = cfg.touch.signed_distance(tip_mm);
         let target = self.target(cfg, d_hover, d_touch);
+        // How far past the touch plane's hysteresis the change goes, mm.
+        let beyond = match (self.state, target) {
+            (TouchState::Touch, _) => d_touch - cfg.hysteresis_mm,
+            (_, TouchState::Touch) => -d_touch - cfg.hysteresis_mm,
+            _ => f32::NEG_INFINITY,
+        };
+        let decisive = cfg.decisive_sd > 0.0 && beyond > cfg.decisive_sd * sd_mm;
         let mut out = TouchStep::Move(self.state);
         if target == self.state {
             self.pending_frames = 0;
@@ -164,7 +179,7 @@ impl TouchTracker {
                 self.pending = target;
                 self.pending_frames = 1;
             }
-            if self.pending_frames >= cfg.debounce_frames.max(1) {
+            if self.pending_frames >= cfg.debounce_frames.max(1) || decisive {
                 let was = self.state;
                 self.state = target;
                 self.pending_frames = 0;

@@ -380,17 +380,20 @@ fn hand_step(
 ) -> HandOutput {
     let px = tr.filter.position();
     // The fingertip at its filtered depth: what the planes and the pointer's depth read.
-    let tip_mm = if cfg.depth_filter.enabled {
-        tr.depth.place(tr.last_tip_mm)
+    let (tip_mm, sd_mm) = if cfg.depth_filter.enabled {
+        (tr.depth.place(tr.last_tip_mm), tr.depth.sd_mm())
     } else {
-        tr.last_tip_mm
+        (tr.last_tip_mm, f32::INFINITY)
     };
     let pointer_mm = rays.point_at_mm(px[0], px[1], tip_mm[2]);
     tr.last_mapped = screen.map(pointer_mm);
     let measured = tr.matched.map(|mi| Measured::from(&blobs[mi]));
     if measured.is_some() {
         let t = sink.time_s;
-        match tr.touch.step(&cfg.touch, t, tip_mm, px, pointer_mm) {
+        match tr
+            .touch
+            .step(&cfg.touch, t, (tip_mm, sd_mm), px, pointer_mm)
+        {
             TouchStep::Down { px, mm } => {
                 sink.push(EventKind::TouchDown, tr.who(), px, screen.map(mm));
             }

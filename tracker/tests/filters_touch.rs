@@ -162,13 +162,24 @@ fn touch_cfg() -> TouchConfig {
 
 /// Steps a tracker through fingertip depths; returns (frame, event) pairs.
 fn drive(depths: &[f32]) -> Drive {
+    drive_sd(depths, f32::INFINITY)
+}
+
+/// [`drive`] with the depth's standard deviation `sd_mm`.
+fn drive_sd(depths: &[f32], sd_mm: f32) -> Drive {
     let cfg = touch_cfg();
     let mut t = TouchTracker::default();
     let (mut events, mut states, mut downs) = (vec![], vec![], vec![]);
     for (i, &z) in depths.iter().enumerate() {
         // The pointer slides right by one pixel a frame, so positions are tellable.
         let px = [i as f32, 0.0];
-        let s = t.step(&cfg, i as f64 / 30.0, [0.0, 0.0, z], px, [0.0, 0.0, z]);
+        let s = t.step(
+            &cfg,
+            i as f64 / 30.0,
+            ([0.0, 0.0, z], sd_mm),
+            px,
+            [0.0, 0.0, z],
+        );
         let mut down = None;
         match s {
             TouchStep::Down { px, .. } => {
@@ -285,4 +296,22 @@ fn screen_coordinates_are_the_users() {
     // Default size: the view across the touch plane.
     let map = ScreenMap::new(&touch_cfg(), [1.0, 0.75]);
     assert_eq!(map.size_mm(), [950.0, 712.5]);
+}
+
+#[test]
+fn a_crossing_far_beyond_the_noise_touches_at_once() {
+    // Hover, then 20 mm through the touch plane: 15 mm past the 5 mm hysteresis, more than
+    // 3 standard deviations of a 2 mm depth. The debounce waits for noise, not for this.
+    let push = [1000.0, 1000.0, 1000.0, 930.0, 930.0, 930.0];
+    let first_down = |d: &Drive| {
+        d.0.iter()
+            .find(|e| e.1 == EventKind::TouchDown)
+            .map(|e| e.0)
+    };
+    assert_eq!(first_down(&drive_sd(&push, 2.0)), Some(3));
+    // Unknown noise, or a crossing within 3 σ (8 mm through: 3 mm past the hysteresis):
+    // the second frame confirms it.
+    assert_eq!(first_down(&drive_sd(&push, f32::INFINITY)), Some(4));
+    let marginal = [1000.0, 1000.0, 1000.0, 942.0, 942.0, 942.0];
+    assert_eq!(first_down(&drive_sd(&marginal, 2.0)), Some(4));
 }
