@@ -146,9 +146,10 @@ fn a_finger_touching_a_tilted_wall_gives_one_touch_and_the_bare_wall_no_hand() {
         kinds,
         [EventKind::TouchDown, EventKind::TouchUp, EventKind::Click]
     );
-    // The finger's top passes the touch plane by the hysteresis at frame 16 (10 mm from
-    // the wall) and the debounce confirms it a frame later.
-    assert_eq!(down_frame, Some(17));
+    // The finger's top is 10 mm past the touch plane at frame 15 (5 mm past the
+    // hysteresis: within the noise, the debounce waits) and 20 mm past it at frame 16,
+    // beyond 3 standard deviations of its depth: the touch is taken then, not a frame later.
+    assert_eq!(down_frame, Some(16));
 }
 
 #[test]
