@@ -6,9 +6,9 @@
 //! `+hysteresis_mm`; a new state must hold for `debounce_frames` consecutive measured frames
 //! before it is taken, unless a touch begins or ends with the fingertip past the hysteresis
 //! by more than `decisive_sd` standard deviations of its filtered depth (the debounce waits
-//! out noise; that is not noise). The touch-down position is the pointer's position at the last frame
-//! the fingertip was still `pre_push_mm` in front of the touch plane (from a short history),
-//! so a click lands where the finger pointed before the push moved it.
+//! out noise; that is not noise). The touch-down position is the pointer's position at the
+//! last frame the fingertip was still `pre_push_mm` in front of the touch plane (from a
+//! short history), so a click lands where the finger pointed before the push moved it.
 //!
 //!
 //! Where a touch lands on the screen is [`crate::screen`]'s job.

@@ -7,7 +7,8 @@
 //! ([`crate::assoc::Gate`]); a hand seen where it predicts within `coast_s` re-acquires it
 //! and keeps its id and side. After `coast_s` it *retires* with `left` (and `touch_up` if
 //! it was touching); a track *hidden* by a hand still measured beside it (crossing hands)
-//! coasts up to `hidden_coast_s` instead. Ids count up and are never reused, not even after [`Tracks::clear`].
+//! coasts up to `hidden_coast_s` instead. Ids count up and are never reused, not even
+//! after [`Tracks::clear`].
 
 use crate::assoc::{Candidate, Gate, MAX};
 use crate::config::TrackerConfig;

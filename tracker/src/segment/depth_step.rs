@@ -81,9 +81,10 @@ const EXTREMITY_MAX_AREA_MM2: f32 = 21_000.0;
 const EXTREMITY_MAX_BEHIND_MM: f32 = 150.0;
 
 /// Least distance from a region's seed to where it meets a hand kept before for the region
-/// to be a hand of its own (with `MIN_ONE_SIDED`), mm: its fingers and half its palm lie between (a middle finger
-/// is 8 cm long and a palm 11 cm, ANSUR II 2012 medians), where a kept hand's own arm meets
-/// it at the seed (the seed is the arm's point nearest the camera, just past the hand).
+/// to be a hand of its own (with `MIN_ONE_SIDED`), mm: its fingers and half its palm lie
+/// between (a middle finger is 8 cm long and a palm 11 cm, ANSUR II 2012 medians), where a
+/// kept hand's own arm meets it at the seed (the seed is the arm's point nearest the
+/// camera, just past the hand).
 const DISTAL_MM: f32 = 100.0;
 
 /// Least resultant length, relative to their summed lengths, of the vectors from a region's
