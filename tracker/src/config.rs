@@ -48,7 +48,8 @@ pub struct AssocConfig {
     /// Longest a confirmed track coasts while *hidden* by another hand, s: its last
     /// position or its prediction lies within `gate_mm` of the box of a hand measured this
     /// frame (hands crossing, one behind the other or merged with it into one region). The
-    /// hand is there, out of sight behind its neighbour, rather than gone.
+    /// hand is there, out of sight behind its neighbour, rather than gone. Never less than
+    /// `coast_s` (a smaller value coasts as long as `coast_s`).
     pub hidden_coast_s: f32,
     /// Frames in a row a new track must be measured in before it is reported and
     /// `entered` is sent (1: at once). A track that misses a frame before that is dropped:

@@ -8,7 +8,7 @@
 //! - fingertip: the component's point nearest the touch plane (smallest signed distance),
 //!   refined as the mean of its pixels within `tip_band_mm` of that distance (its pixel
 //!   position), moved along the plane's normal to the mean distance of the band's nearest
-//!   half (at most 8 pixels: the apex of the fingertip's dome, where the band's mean lies
+//!   half (at most 4 pixels: the apex of the fingertip's dome, where the band's mean lies
 //!   up to 10 mm behind it); its 3D point (mm).
 
 use crate::geometry::PixelRays;
