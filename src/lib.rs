@@ -22,6 +22,7 @@ pub mod located;
 pub mod metric;
 pub mod output;
 pub mod real;
+pub mod realism;
 pub mod report;
 pub mod run;
 pub mod scenario;

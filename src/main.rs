@@ -65,6 +65,9 @@ enum Command {
     Calibrate(cmd::calibrate::CalibrateArgs),
     /// Run the library under two tracker configurations and print them side by side.
     Compare(cmd::compare::CompareArgs),
+    /// A real depth frame against a simulated frame of a comparable scene: invalid pixels,
+    /// edge fray and noise side by side, with the simulator's goals.
+    Realism(cmd::realism::RealismArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -98,6 +101,7 @@ fn main() -> anyhow::Result<()> {
             Ok(())
         }
         Command::Compare(a) => cmd::compare::compare(a),
+        Command::Realism(a) => cmd::realism::realism(a),
         Command::Live(a) => cmd::live::live(a),
         Command::Record(a) => cmd::live::record(a),
         Command::Calibrate(a) => cmd::calibrate::calibrate(a),

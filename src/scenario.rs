@@ -12,7 +12,7 @@ use vts_camera::SensorProfile;
 use vts_sim::actor::ActorSpec;
 use vts_sim::props::PropSpec;
 use vts_sim::room::RoomSpec;
-use vts_sim::sensor::{Radiometry, SensorModel};
+use vts_sim::sensor::{PresetPhysics, Radiometry, SensorModel};
 use vts_sim::{SceneSpec, SimConfig, TouchPlane};
 
 use crate::located::{check_finite, find_key, line_col, toml_error};
@@ -33,7 +33,8 @@ pub const INTERACT_NAME: &str = "<built-in interaction scenario>";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSection {
-    /// Preset name: `zcam`, `cw20` or `kinect-v2`.
+    /// Preset name (`vts_camera::Preset::names`: `zcam`, `cw20`, `kinect-v2`,
+    /// `azure-kinect-nfov`, `adtf3175`, `blaze-101`).
     pub profile: String,
     /// Frame rate override, frames per second.
     #[serde(default)]
@@ -560,13 +561,12 @@ impl Scenario {
     /// The simulator configuration for `threads` worker threads (0: all cores).
     pub fn sim_config(&self, threads: usize) -> Result<SimConfig, HarnessError> {
         let profile = self.profile()?;
+        let physics = PresetPhysics::for_profile(&profile)?;
         let sensor = match self.sensor.model {
             ModelChoice::Ideal => SensorModel::Ideal,
-            ModelChoice::Physical => SensorModel::Physical(
-                self.sensor
-                    .radiometry
-                    .unwrap_or_else(|| Radiometry::for_profile(&profile)),
-            ),
+            ModelChoice::Physical => {
+                SensorModel::Physical(self.sensor.radiometry.unwrap_or(physics.radiometry))
+            }
         };
         Ok(SimConfig {
             profile,
@@ -584,6 +584,7 @@ impl Scenario {
             threads,
             phase_interval_s: self.sensor.phase_interval_ms.map(|ms| ms / 1000.0),
             multipath_patches: self.sensor.multipath.then_some((8, 6)),
+            edge_filter: physics.edge_filter,
         })
     }
 }

@@ -31,5 +31,5 @@ pub use cloud::{PlyFormat, PointCloud};
 pub use error::{CameraError, SourceError};
 pub use frame::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, DepthWindow};
 pub use intrinsics::{Distortion, Intrinsics};
-pub use profile::{MeasurementPrinciple, SensorProfile, SPEED_OF_LIGHT};
+pub use profile::{MeasurementPrinciple, Preset, SensorProfile, SPEED_OF_LIGHT};
 pub use source::{DepthSource, Paced, StreamInfo};

@@ -29,7 +29,7 @@ pub enum MeasurementPrinciple {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorProfile {
-    /// Preset name (`zcam`, `cw20`, `kinect-v2`) or a user's own.
+    /// Preset name (one of [`Preset::names`]) or a user's own.
     pub name: String,
     /// Image width, pixels.
     pub width: u32,
@@ -56,24 +56,83 @@ pub struct SensorProfile {
 /// Speed of light in vacuum, m/s.
 pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
 
-impl SensorProfile {
-    /// The preset names [`SensorProfile::preset`] knows.
-    pub const PRESETS: [&'static str; 3] = ["zcam", "cw20", "kinect-v2"];
+/// The sensor presets. A new preset is a variant here and its arms in
+/// [`Preset::name`] and [`Preset::profile`] (and in the simulator's physics table, which
+/// matches on this enum, so a preset without its physics does not compile).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Preset {
+    /// The 3DV Systems Zcam of Ahn et al. (2009).
+    Zcam,
+    /// A 20 MHz continuous-wave camera of SR4000 geometry.
+    Cw20,
+    /// Microsoft Kinect v2.
+    KinectV2,
+    /// Microsoft Azure Kinect (or Orbbec Femto Bolt), NFOV unbinned mode.
+    AzureKinectNfov,
+    /// An Analog Devices ADTF3175-class camera (ADSD3100 imager binned to 512×512).
+    Adtf3175,
+    /// A Basler blaze-101-class camera (Sony IMX556 DepthSense imager).
+    Blaze101,
+}
 
+impl Preset {
+    /// Every preset, in the order they are listed.
+    pub const ALL: [Preset; 6] = [
+        Preset::Zcam,
+        Preset::Cw20,
+        Preset::KinectV2,
+        Preset::AzureKinectNfov,
+        Preset::Adtf3175,
+        Preset::Blaze101,
+    ];
+
+    /// The name a scenario gives it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Preset::Zcam => "zcam",
+            Preset::Cw20 => "cw20",
+            Preset::KinectV2 => "kinect-v2",
+            Preset::AzureKinectNfov => "azure-kinect-nfov",
+            Preset::Adtf3175 => "adi-adtf3175",
+            Preset::Blaze101 => "blaze-101",
+        }
+    }
+
+    /// Every preset's name.
+    pub fn names() -> Vec<&'static str> {
+        Self::ALL.iter().map(|p| p.name()).collect()
+    }
+
+    /// The preset of this name, if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// Its profile.
+    pub fn profile(self) -> SensorProfile {
+        match self {
+            Preset::Zcam => SensorProfile::zcam(),
+            Preset::Cw20 => SensorProfile::cw20(),
+            Preset::KinectV2 => SensorProfile::kinect_v2(),
+            Preset::AzureKinectNfov => SensorProfile::azure_kinect_nfov(),
+            Preset::Adtf3175 => SensorProfile::adtf3175(),
+            Preset::Blaze101 => SensorProfile::blaze_101(),
+        }
+    }
+}
+
+impl SensorProfile {
     /// A preset by name; the error lists the names that exist.
     pub fn preset(name: &str) -> Result<Self, CameraError> {
-        match name {
-            "zcam" => Ok(Self::zcam()),
-            "cw20" => Ok(Self::cw20()),
-            "kinect-v2" => Ok(Self::kinect_v2()),
-            other => Err(CameraError::Invalid {
+        Preset::from_name(name)
+            .map(Preset::profile)
+            .ok_or_else(|| CameraError::Invalid {
                 what: "sensor profile",
                 message: format!(
-                    "unknown preset `{other}`; expected one of {:?}",
-                    Self::PRESETS
+                    "unknown preset `{name}`; expected one of {:?}",
+                    Preset::names()
                 ),
-            }),
-        }
+            })
     }
 
     /// The 3DV Systems Zcam of Ahn et al. (2009): 320×240, 30 Hz, range-gated, 8-bit depth
@@ -163,6 +222,84 @@ impl SensorProfile {
         }
     }
 
+    /// Microsoft Azure Kinect DK (and the Orbbec Femto Bolt, which copies its depth modes),
+    /// NFOV unbinned: 640×576 z depth in millimetres, 0.5–3.86 m, multi-frequency
+    /// continuous wave, inside a hexagonal illumination mask (the simulator's radiometry).
+    pub fn azure_kinect_nfov() -> Self {
+        Self {
+            name: "azure-kinect-nfov".into(),
+            width: 640,
+            height: 576,
+            fps: 30.0,
+            intrinsics: Intrinsics {
+                fx: 504.6,
+                fy: 504.7,
+                cx: 333.3,
+                cy: 305.3,
+                distortion: Default::default(),
+            },
+            kind: DepthKind::Z,
+            encoding: DepthEncoding::Unit16 { unit_m: 0.001 },
+            principle: MeasurementPrinciple::ContinuousWave {
+                modulation_hz: vec![199.0e6, 219.0e6, 16.0e6],
+            },
+            min_range_m: 0.5,
+            max_range_m: 3.86,
+            provenance: vec![
+                "640x576, 30 fps, 75x65 deg field of view, operating range 0.5-3.86 m, 16-bit mm z depth: Azure Kinect DK hardware specification, NFOV unbinned mode".into(),
+                "fx 504.6, fy 504.7, cx 333.3, cy 305.3 px: a device's factory calibration (the azure-kinect-mug frame's calibration.json, converted to the NFOV crop); its rational lens distortion is left out, so this pinhole sees 65x60 deg, not the lens's 75x65".into(),
+                "modulation 199 / 219 / 16 MHz: assumed (Microsoft does not publish them; Bamji et al. 2018, ISSCC, describe the imager demodulating up to 320 MHz with several frequencies)".into(),
+            ],
+        }
+    }
+
+    /// An Analog Devices ADTF3175-class camera (ADSD3100 1 MP imager binned to 512×512),
+    /// about 75° across: z depth in millimetres, multi-frequency continuous wave.
+    pub fn adtf3175() -> Self {
+        Self {
+            name: "adi-adtf3175".into(),
+            width: 512,
+            height: 512,
+            fps: 30.0,
+            intrinsics: Intrinsics::from_hfov(512, 512, 75.0),
+            kind: DepthKind::Z,
+            encoding: DepthEncoding::Unit16 { unit_m: 0.001 },
+            principle: MeasurementPrinciple::ContinuousWave {
+                modulation_hz: vec![160.0e6, 200.0e6, 20.0e6],
+            },
+            min_range_m: 0.15,
+            max_range_m: 4.5,
+            provenance: vec![
+                "512x512 (1024x1024 ADSD3100 binned 2x2), 75 deg field of view, 16-bit mm depth: Analog Devices ADTF3175 data sheet and the ADI ToF SDK's short-range mode".into(),
+                "z depth: the ADI SDK reports depth along the optical axis (assumed, as the adi-tof-wave annotations say)".into(),
+                "range 0.15-4.5 m, modulation 160 / 200 / 20 MHz, 30 fps, pinhole without distortion: assumed".into(),
+            ],
+        }
+    }
+
+    /// A Basler blaze-101-class camera (Sony IMX556 DepthSense): 640×480 z depth, 67°×51°,
+    /// 0.3–10 m, continuous wave; 16-bit samples in 0.25 mm (16.4 m full scale).
+    pub fn blaze_101() -> Self {
+        Self {
+            name: "blaze-101".into(),
+            width: 640,
+            height: 480,
+            fps: 30.0,
+            intrinsics: Intrinsics::from_hfov(640, 480, 67.0),
+            kind: DepthKind::Z,
+            encoding: DepthEncoding::Unit16 { unit_m: 0.00025 },
+            principle: MeasurementPrinciple::ContinuousWave {
+                modulation_hz: vec![100.0e6, 15.0e6],
+            },
+            min_range_m: 0.3,
+            max_range_m: 10.0,
+            provenance: vec![
+                "640x480, 67x51 deg field of view, 30 fps, working range 0.3-10 m, temporal noise < 1 mm from 0.5 to 5.5 m: Basler blaze-101 data sheet".into(),
+                "modulation 100 / 15 MHz, 0.25 mm unit, pinhole without distortion: assumed".into(),
+            ],
+        }
+    }
+
     /// Unambiguous range of the lowest modulation frequency (c / 2f), metres; `None` for
     /// range-gated sensors.
     pub fn unambiguous_range_m(&self) -> Option<f32> {
@@ -217,7 +354,7 @@ mod tests {
 
     #[test]
     fn presets_are_valid_and_named() {
-        for name in SensorProfile::PRESETS {
+        for name in Preset::names() {
             let p = SensorProfile::preset(name).expect("preset");
             assert_eq!(p.name, name);
             p.validate().expect("valid");

@@ -15,7 +15,7 @@ use vts_sim::Simulator;
 fn sim(physical: bool, sub: u32, threads: usize) -> Simulator {
     let mut cfg = vts_sim::simulator::reference_config();
     if physical {
-        cfg.sensor = SensorModel::Physical(Radiometry::for_profile(&cfg.profile));
+        cfg.sensor = SensorModel::Physical(Radiometry::for_profile(&cfg.profile).expect("preset"));
     }
     cfg.rays_per_pixel_axis = sub;
     cfg.threads = threads;
@@ -58,7 +58,7 @@ fn bench(c: &mut Criterion) {
     let mut hits = vec![None; caster.grid().len()];
     caster.cast_all_serial(&mut hits);
     let albedo: Vec<f32> = scene.objects().iter().map(|o| o.albedo).collect();
-    let model = SensorModel::Physical(Radiometry::for_profile(p));
+    let model = SensorModel::Physical(Radiometry::for_profile(p).expect("preset"));
     let inputs = SensorInputs {
         profile: p,
         grid: caster.grid(),
@@ -68,6 +68,7 @@ fn bench(c: &mut Criterion) {
         albedo: &albedo,
         seed: 1,
         frame: 27,
+        edge_filter: None,
     };
     let mut frame =
         vts_camera::DepthFrame::new_invalid(p.width, p.height, p.encoding, p.kind).expect("frame");

@@ -5,7 +5,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let ideal = std::env::args().nth(2).is_some_and(|a| a == "ideal");
     if !ideal {
         cfg.sensor = vts_sim::sensor::SensorModel::Physical(
-            vts_sim::sensor::Radiometry::for_profile(&cfg.profile),
+            vts_sim::sensor::Radiometry::for_profile(&cfg.profile).expect("preset"),
         );
     }
     let mut sim = vts_sim::Simulator::new(cfg)?;

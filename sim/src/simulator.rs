@@ -46,6 +46,9 @@ pub struct SimConfig {
     /// Continuous-wave sensors only: add one-bounce multipath from the back wall, split into
     /// this many patches across and down (slow: two visibility rays per patch and pixel).
     pub multipath_patches: Option<(u32, u32)>,
+    /// The depth engine's flying-pixel filter (physical model only), as the preset's
+    /// [`crate::sensor::PresetPhysics`] gives it.
+    pub edge_filter: Option<crate::sensor::EdgeFilter>,
 }
 
 /// The simulator.
@@ -222,6 +225,7 @@ impl Simulator {
             frame: i,
             phase_hits,
             multipath: self.multipath.as_ref().map(|w| (w, &self.caster)),
+            edge_filter: self.config.edge_filter,
         };
         let (sensor, outputs) = (&self.config.sensor, &mut self.outputs);
         self.pool
@@ -304,6 +308,13 @@ impl Simulator {
         }
         self.prepare(i);
         self.cast_measure_label(i, frame, truth)?;
+        if let (Some(filter), SensorModel::Physical(_)) =
+            (self.config.edge_filter, self.config.sensor)
+        {
+            let width = self.caster.grid().width() as usize;
+            self.outputs
+                .invalidate_flying_pixels(&filter, &self.config.profile, width);
+        }
         self.outputs.write_samples(frame);
         if matches!(self.config.sensor, SensorModel::Physical(_)) {
             frame.fill_amplitude(&self.outputs.amplitude)?;
@@ -340,6 +351,7 @@ impl Simulator {
             frame: i,
             phase_hits,
             multipath: self.multipath.as_ref().map(|w| (w, &self.caster)),
+            edge_filter: self.config.edge_filter,
         };
         let (ctx, bands) = self
             .config
@@ -569,6 +581,7 @@ pub fn reference_config() -> SimConfig {
         threads: 1,
         phase_interval_s: None,
         multipath_patches: None,
+        edge_filter: None,
     }
 }
 
@@ -589,7 +602,7 @@ mod tests {
             (SensorProfile::kinect_v2(), 1, 2),
         ] {
             let mut cfg = reference_config();
-            cfg.sensor = SensorModel::Physical(Radiometry::for_profile(&profile));
+            cfg.sensor = SensorModel::Physical(Radiometry::for_profile(&profile).expect("preset"));
             cfg.profile = profile;
             cfg.rays_per_pixel_axis = sub;
             cfg.threads = threads;
@@ -609,6 +622,7 @@ mod tests {
                     frame: i,
                     phase_hits: None,
                     multipath: None,
+                    edge_filter: None,
                 };
                 let (mut plain, mut out) =
                     (sim.blank_frame().expect("frame"), SensorOutputs::default());

@@ -16,7 +16,7 @@ fn config(
     frames: u32,
     sub: u32,
 ) -> SimConfig {
-    let sensor = SensorModel::Physical(Radiometry::for_profile(&profile));
+    let sensor = SensorModel::Physical(Radiometry::for_profile(&profile).expect("preset"));
     let duration_s = frames as f32 / profile.fps;
     SimConfig {
         profile,
@@ -34,6 +34,7 @@ fn config(
         threads: 0,
         phase_interval_s: None,
         multipath_patches: None,
+        edge_filter: None,
     }
 }
 
@@ -111,7 +112,8 @@ fn range_gated_noise_matches_its_propagated_sigma() {
         p.min_range_m = 0.7;
         p.max_range_m = 3.0;
         let mut cfg = config(p, wall(distance, 0.8), vec![], 45, 1);
-        cfg.sensor = SensorModel::Physical(Radiometry::for_profile(&SensorProfile::zcam()));
+        cfg.sensor =
+            SensorModel::Physical(Radiometry::for_profile(&SensorProfile::zcam()).expect("preset"));
         let f = frames(cfg);
         let (spread, sigma) = normalised_spread(&f);
         eprintln!(

@@ -8,7 +8,7 @@ use vts_sim::sensor::{Radiometry, SensorModel};
 use vts_sim::{SceneSpec, SimConfig, Simulator};
 
 fn wall_frame(profile: SensorProfile) -> (vts_camera::DepthFrame, vts_sim::Truth, SensorProfile) {
-    let sensor = SensorModel::Physical(Radiometry::for_profile(&profile));
+    let sensor = SensorModel::Physical(Radiometry::for_profile(&profile).expect("preset"));
     let cfg = SimConfig {
         profile: profile.clone(),
         sensor,
@@ -30,6 +30,7 @@ fn wall_frame(profile: SensorProfile) -> (vts_camera::DepthFrame, vts_sim::Truth
         threads: 0,
         phase_interval_s: None,
         multipath_patches: None,
+        edge_filter: None,
     };
     let mut sim = Simulator::new(cfg).expect("sim");
     let (frame, truth) = sim.render(0).expect("frame");

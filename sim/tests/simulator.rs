@@ -40,7 +40,7 @@ fn frames_are_the_same_in_any_order() {
     let render = |order: &[u64]| {
         let mut cfg = reference_config();
         cfg.sensor = vts_sim::sensor::SensorModel::Physical(
-            vts_sim::sensor::Radiometry::for_profile(&cfg.profile),
+            vts_sim::sensor::Radiometry::for_profile(&cfg.profile).expect("preset"),
         );
         cfg.threads = 1;
         let mut sim = Simulator::new(cfg).expect("sim");
@@ -184,7 +184,7 @@ fn remeasuring_with_another_noise_seed_is_rendering_with_it() {
         let mut cfg = reference_config();
         cfg.profile = SensorProfile::preset(profile).expect("profile");
         cfg.sensor = vts_sim::sensor::SensorModel::Physical(
-            vts_sim::sensor::Radiometry::for_profile(&cfg.profile),
+            vts_sim::sensor::Radiometry::for_profile(&cfg.profile).expect("preset"),
         );
         cfg.phase_interval_s = phase_interval_s;
         cfg.threads = 1;

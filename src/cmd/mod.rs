@@ -7,6 +7,7 @@ pub mod compare;
 pub mod generate;
 pub mod import;
 pub mod live;
+pub mod realism;
 pub mod regress;
 pub mod run;
 pub mod score;

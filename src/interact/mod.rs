@@ -122,6 +122,13 @@ fn run(
     }
 }
 
+/// How far apart two turns of the phone leave it, degrees in [0, 180]: the turn angle
+/// counts whole turns, and a phone turned once more looks the same.
+fn orientation_difference_deg(a: f32, b: f32) -> f32 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
 /// The ground-truth fingertip of `side` in `t` (camera frame, m).
 fn truth_tip(t: &Truth, side: Side) -> Option<[f32; 3]> {
     t.hands
@@ -161,7 +168,7 @@ pub fn score(
     });
     let pairs = || by_truth.states.iter().zip(&by_tracker.states);
     let angle: Vec<f32> = pairs()
-        .map(|(a, b)| (a.phone_deg - b.phone_deg).abs())
+        .map(|(a, b)| orientation_difference_deg(a.phone_deg, b.phone_deg))
         .collect();
     let boxd: Vec<f32> = pairs()
         .map(|(a, b)| Vec3::from(a.box_m).distance(Vec3::from(b.box_m)) * 1000.0)
@@ -183,6 +190,14 @@ pub fn score(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_phone_a_whole_turn_ahead_looks_the_same() {
+        assert!((orientation_difference_deg(370.0, 10.0)).abs() < 1e-3);
+        assert!((orientation_difference_deg(-170.0, 170.0) - 20.0).abs() < 1e-3);
+        assert!((orientation_difference_deg(90.0, -90.0) - 180.0).abs() < 1e-3);
+        assert!((orientation_difference_deg(5.0, 35.0) - 30.0).abs() < 1e-3);
+    }
 
     #[test]
     fn the_mapping_is_the_users_frame_and_round_trips() {

@@ -16,10 +16,12 @@
 //! same on any number of threads.
 
 pub mod cw;
+pub mod edge;
 pub mod gated;
 mod ideal;
 pub mod multipath;
 pub mod normal;
+pub mod preset;
 pub mod radiometry;
 
 use rand::SeedableRng;
@@ -28,7 +30,9 @@ use vts_camera::{DepthFrame, DepthSamples, MeasurementPrinciple, SensorProfile};
 
 use crate::raycast::{Hit, RayGrid};
 use crate::SimError;
-pub use radiometry::Radiometry;
+pub use edge::EdgeFilter;
+pub use preset::PresetPhysics;
+pub use radiometry::{Illumination, Radiometry};
 
 /// Per-pixel flags in [`SensorOutputs::flags`] (and the ground truth's flag image).
 pub mod flags {
@@ -43,6 +47,8 @@ pub mod flags {
     pub const MIXED: u8 = 8;
     /// The measured distance fell outside the sensor's range or window; not reported.
     pub const OUTSIDE: u8 = 16;
+    /// The depth engine's flying-pixel filter ([`super::edge`]) removed the pixel's depth.
+    pub const FLYING: u8 = 32;
 }
 
 /// How samples are measured.
@@ -77,6 +83,8 @@ pub struct SensorInputs<'a> {
     pub seed: u64,
     /// Frame number (varies the noise from frame to frame).
     pub frame: u64,
+    /// The depth engine's flying-pixel filter, applied after the physical model.
+    pub edge_filter: Option<EdgeFilter>,
 }
 
 /// Per-pixel by-products of a measurement (buffers reused from frame to frame, for one ray
@@ -90,9 +98,12 @@ pub struct SensorOutputs {
     /// [`flags`] bits.
     pub flags: Vec<u8>,
     raw: Vec<u16>,
-    /// Per ray: cos^n of its angle off the axis, and the n it was computed for.
+    /// Per ray: cos^n of its angle off the axis (0 outside the illuminated field), and the
+    /// n and field it was computed for.
     falloff: Vec<f32>,
-    falloff_power: f32,
+    falloff_for: Option<(f32, radiometry::Illumination)>,
+    /// Metres per pixel, the flying-pixel filter's scratch.
+    edge_depth: Vec<f32>,
     /// Row scratch of the range-gated fast path ([`gated::ROW_RUNS`] runs per row).
     row_scratch: Vec<f32>,
     /// Per pixel: z of its centre ray's unit direction, for `centre_spp` rays a pixel.
@@ -243,6 +254,9 @@ impl SensorModel {
                 .zip(inputs.hits.par_chunks(band_rays))
                 .for_each(|(mut band, hits)| ctx.measure(&mut band, hits));
         }
+        if let (Some(filter), SensorModel::Physical(_)) = (inputs.edge_filter, self) {
+            out.invalidate_flying_pixels(&filter, inputs.profile, g.width() as usize);
+        }
         out.write_samples(frame);
         Ok(())
     }
@@ -301,11 +315,20 @@ impl SensorModel {
         let band_count = n.div_ceil(w * BAND_ROWS).max(1);
         out.row_scratch.resize(band_count * w * runs, 0.0);
         if let SensorModel::Physical(rad) = self {
-            if out.falloff.len() != g.len() || out.falloff_power != rad.falloff_power {
+            let key = Some((rad.falloff_power, rad.illumination));
+            if out.falloff.len() != g.len() || out.falloff_for != key {
                 out.falloff = (0..g.len())
-                    .map(|i| g.dir(i).z.max(0.0).powf(rad.falloff_power))
+                    .map(|i| {
+                        let dir = g.dir(i);
+                        let lit = if rad.illumination.lights(dir) {
+                            1.0
+                        } else {
+                            0.0
+                        };
+                        lit * dir.z.max(0.0).powf(rad.falloff_power)
+                    })
                     .collect();
-                out.falloff_power = rad.falloff_power;
+                out.falloff_for = key;
             }
         }
         let spp = g.samples_per_pixel();
@@ -552,6 +575,24 @@ impl BandContext<'_> {
 }
 
 impl SensorOutputs {
+    /// Runs the depth engine's flying-pixel filter over the measured codes (before
+    /// [`SensorOutputs::write_samples`]).
+    pub fn invalidate_flying_pixels(
+        &mut self,
+        filter: &EdgeFilter,
+        profile: &SensorProfile,
+        width: usize,
+    ) {
+        filter.apply(
+            profile.encoding,
+            width,
+            &mut self.raw,
+            &mut self.sigma_m,
+            &mut self.flags,
+            &mut self.edge_depth,
+        );
+    }
+
     /// Writes the measured codes into `frame`'s samples (its size is the grid's, checked
     /// when the measurement started).
     pub fn write_samples(&self, frame: &mut DepthFrame) {
@@ -640,7 +681,7 @@ mod tests {
             let k = profile.intrinsics.scaled(W as f32 / profile.width as f32);
             let grid = RayGrid::new(&k, W, H, sub);
             let hits = &hits[..grid.len()];
-            let mut rad = Radiometry::for_profile(&profile);
+            let mut rad = Radiometry::for_profile(&profile).expect("preset");
             rad.signal_at_1m_e *= signal_scale;
             let model = SensorModel::Physical(rad);
             let inputs = SensorInputs {
@@ -652,6 +693,7 @@ mod tests {
                 albedo: &[0.9, 0.02, 0.5, 1.0],
                 seed,
                 frame: 7,
+                edge_filter: None,
             };
             let blank = || DepthFrame::new_invalid(W, H, profile.encoding, profile.kind);
             let (mut fast, mut slow) = (blank().expect("frame"), blank().expect("frame"));

@@ -44,42 +44,94 @@ pub struct Radiometry {
     pub min_amplitude_e: f32,
     /// Exponent n of the off-axis falloff cos^n α.
     pub falloff_power: f32,
+    /// Where the emitter shines; outside it a pixel gets no signal (and so no depth).
+    #[serde(default)]
+    pub illumination: Illumination,
+}
+
+/// The emitter's illuminated field, in the image plane at unit depth (x/z, y/z of a ray).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Illumination {
+    /// The whole field of view.
+    #[default]
+    Full,
+    /// A regular hexagon with flat top and bottom, centred on the optical axis (the Azure
+    /// Kinect's NFOV mask).
+    Hexagon {
+        /// Distance from the centre to a corner (the corners lie left and right), in units
+        /// of x/z.
+        circumradius: f32,
+    },
+    /// A disc centred on the optical axis.
+    Circle {
+        /// Radius, in units of x/z.
+        radius: f32,
+    },
+}
+
+impl Illumination {
+    /// Whether a ray along `dir` (z > 0) is lit.
+    #[inline]
+    pub fn lights(&self, dir: glam::Vec3) -> bool {
+        if dir.z <= 0.0 {
+            return false;
+        }
+        let (u, v) = (dir.x / dir.z, dir.y / dir.z);
+        match *self {
+            Illumination::Full => true,
+            // The flat-top hexagon of circumradius R: |v| ≤ R·√3/2 and √3·|u| + |v| ≤ √3·R.
+            Illumination::Hexagon { circumradius: r } => {
+                let s3 = 3f32.sqrt();
+                v.abs() <= r * s3 / 2.0 && s3 * u.abs() + v.abs() <= s3 * r
+            }
+            Illumination::Circle { radius } => u * u + v * v <= radius * radius,
+        }
+    }
+
+    fn valid(&self) -> bool {
+        match *self {
+            Illumination::Full => true,
+            Illumination::Hexagon { circumradius: r } | Illumination::Circle { radius: r } => {
+                r.is_finite() && r > 0.0
+            }
+        }
+    }
 }
 
 /// The reference conditions of the `cw20` profile's 4 mm repeatability.
 pub const CW20_REFERENCE: (f32, f32, f32) = (2.0, 0.9, 0.004); // (distance m, albedo, sigma m)
 
 impl Radiometry {
-    /// The radiometry preset for a sensor profile (by its name); unknown names get the
-    /// `cw20` values.
-    pub fn for_profile(profile: &SensorProfile) -> Self {
-        match profile.name.as_str() {
-            "zcam" => Self {
-                signal_at_1m_e: 24_000.0,
-                contrast: 1.0,
-                ambient_e: 400.0,
-                dark_e: 50.0,
-                full_well_e: 120_000.0,
-                min_amplitude_e: 300.0,
-                falloff_power: 4.0,
-            },
-            "kinect-v2" => Self {
-                signal_at_1m_e: 60_000.0,
-                contrast: 0.5,
-                ambient_e: 500.0,
-                dark_e: 50.0,
-                full_well_e: 600_000.0,
-                min_amplitude_e: 250.0,
-                falloff_power: 4.0,
-            },
-            _ => Self::cw20(),
-        }
+    /// The radiometry preset of a sensor profile (by its name,
+    /// [`super::preset::PresetPhysics`]); an error for a profile that is not a preset.
+    pub fn for_profile(profile: &SensorProfile) -> Result<Self, SimError> {
+        Ok(super::preset::PresetPhysics::for_profile(profile)?.radiometry)
+    }
+
+    /// The signal that gives a depth σ of `sigma_m` on an albedo-`albedo` surface facing the
+    /// camera on the axis at `distance_m` (Lange at modulation `modulation_hz`), with this
+    /// radiometry's contrast and background: `σ·a = k·√(a/contrast + e)` solved for `a`.
+    pub fn solve_signal(
+        mut self,
+        modulation_hz: f64,
+        distance_m: f32,
+        albedo: f32,
+        sigma_m: f32,
+    ) -> Self {
+        let k = crate::sensor::cw::lange_constant(modulation_hz);
+        let e = self.ambient_e * albedo + self.dark_e;
+        let (qa, qb, qc) = (sigma_m * sigma_m, -k * k / self.contrast, -k * k * e);
+        let a = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+        self.signal_at_1m_e = a * distance_m * distance_m / albedo;
+        self
     }
 
     /// The `cw20` preset: the signal is solved from the 4 mm repeatability at 2 m, albedo
     /// 0.9 (σ = c/(4√2·π·f) · √B / a at 20 MHz).
     pub fn cw20() -> Self {
-        let mut r = Self {
+        let (d, albedo, sigma) = CW20_REFERENCE;
+        Self {
             signal_at_1m_e: 0.0,
             contrast: 0.5,
             ambient_e: 300.0,
@@ -87,15 +139,9 @@ impl Radiometry {
             full_well_e: 1_000_000.0,
             min_amplitude_e: 1_000.0,
             falloff_power: 4.0,
-        };
-        let (d, albedo, sigma) = CW20_REFERENCE;
-        let k = crate::sensor::cw::lange_constant(20.0e6);
-        // σ·a = k·√(a/contrast + e) ⇒ σ²a² − (k²/contrast)·a − k²·e = 0.
-        let e = r.ambient_e * albedo + r.dark_e;
-        let (qa, qb, qc) = (sigma * sigma, -k * k / r.contrast, -k * k * e);
-        let a = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
-        r.signal_at_1m_e = a * d * d / albedo;
-        r
+            illumination: Illumination::Full,
+        }
+        .solve_signal(20.0e6, d, albedo, sigma)
     }
 
     /// Checks that every value is finite and in range.
@@ -108,6 +154,7 @@ impl Radiometry {
             && self.full_well_e > 0.0
             && self.min_amplitude_e >= 0.0
             && self.falloff_power >= 0.0
+            && self.illumination.valid()
             && [
                 self.signal_at_1m_e,
                 self.ambient_e,
@@ -124,7 +171,7 @@ impl Radiometry {
             Err(SimError::invalid(
                 "sensor.radiometry",
                 format!("{self:?}"),
-                "positive finite values and 0 < contrast <= 1",
+                "positive finite values, 0 < contrast <= 1 and a positive illumination radius",
             ))
         }
     }

@@ -1,0 +1,205 @@
+//! The realism report: its statistics measure what they say on drawn frames, the Azure
+//! Kinect preset's hexagonal mask lies where the real camera's does, and the mirror
+//! scenarios are held to the real frames (`../shared/realdata`; under CI a missing folder
+//! fails, elsewhere the test says on the terminal that it skipped).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use vts::realism::{self, frame_stats};
+use vts::scenario::Scenario;
+use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples};
+
+const MM: DepthEncoding = DepthEncoding::Unit16 { unit_m: 0.0001 };
+
+fn frame(w: u32, h: u32, depth_m: impl Fn(u32, u32) -> Option<f32>) -> DepthFrame {
+    let samples = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| depth_m(x, y).map_or(0, |d| MM.encode(d)))
+        .collect();
+    DepthFrame::from_samples(w, h, MM, DepthKind::Z, DepthSamples::Unit16(samples)).expect("frame")
+}
+
+#[test]
+fn a_step_with_two_dropped_columns_frays_two_pixels() {
+    // A hand plane at 1 m on the left, a wall at 2 m on the right, columns 30 and 31 with
+    // no depth between them.
+    let f = frame(64, 40, |x, _| match x {
+        0..30 => Some(1.0),
+        30 | 31 => None,
+        _ => Some(2.0),
+    });
+    let s = frame_stats(&f);
+    assert_eq!(
+        s.edges.steps, 40,
+        "one step per row, none along the columns"
+    );
+    assert!((s.edges.fray_width_px - 2.0).abs() < 1e-9, "{:?}", s.edges);
+    assert!(
+        (s.edges.invalid_fraction - 2.0 / 7.0).abs() < 1e-9,
+        "{:?}",
+        s.edges
+    );
+    assert_eq!(s.edges.intermediate_fraction, 0.0);
+    assert!((s.invalid_fraction - 2.0 / 64.0).abs() < 1e-9);
+    // Every dropped pixel has more valid than invalid neighbours: it is scattered, and it
+    // lies in the band of its neighbours' median depth.
+    let dropped: usize = s.invalid_by_depth.iter().map(|b| b.invalid).sum();
+    assert_eq!(dropped, 80);
+}
+
+#[test]
+fn a_flying_pixel_column_is_intermediate() {
+    let f = frame(64, 40, |x, _| match x {
+        0..30 => Some(1.0),
+        30 => Some(1.5),
+        _ => Some(2.0),
+    });
+    let s = frame_stats(&f);
+    assert!((s.edges.fray_width_px - 1.0).abs() < 1e-9, "{:?}", s.edges);
+    assert!(
+        (s.edges.intermediate_fraction - 1.0 / 7.0).abs() < 1e-9,
+        "{:?}",
+        s.edges
+    );
+    assert_eq!(s.edges.invalid_fraction, 0.0);
+}
+
+#[test]
+fn noise_grows_with_depth_at_the_slope_drawn() {
+    // Two planes tilted along y: σ 2 mm at 0.75 m, 6 mm at 1.75 m (4 mm per m).
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (near, far) = (
+        Normal::new(0.0, 0.002).expect("n"),
+        Normal::new(0.0, 0.006).expect("n"),
+    );
+    let noise: Vec<f32> = (0..200 * 120)
+        .map(|i| {
+            if i % 200 < 100 {
+                near.sample(&mut rng)
+            } else {
+                far.sample(&mut rng)
+            }
+        })
+        .collect();
+    let f = frame(200, 120, |x, y| {
+        let base = if x < 100 { 0.75 } else { 1.75 };
+        Some(base + 0.0002 * y as f32 + noise[(y * 200 + x) as usize])
+    });
+    let s = frame_stats(&f);
+    let slope = s.noise_slope_mm_per_m.expect("two bands");
+    assert!(
+        (slope - 4.0).abs() < 0.4,
+        "{slope} mm per m; {:?}",
+        s.noise_by_depth
+    );
+    let near_band = s.noise_by_depth[1].median_mm;
+    assert!((near_band - 2.0).abs() < 0.25, "{near_band} mm");
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The real frame of a case, or `None` with a visible skip (under CI a missing folder
+/// fails inside `real_frame`).
+fn real(case: &str) -> Option<DepthFrame> {
+    let path = root().join("scenarios/real").join(case);
+    let f =
+        realism::real_frame(&path, 0).expect("real frame (under CI a missing folder fails here)");
+    if f.is_none() {
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED: {}: its real frame is absent",
+            path.display()
+        );
+    }
+    f
+}
+
+fn mirror(name: &str) -> (Scenario, DepthFrame) {
+    let path = root().join("scenarios/realism").join(name);
+    let s = Scenario::load(&path).expect("mirror scenario");
+    let f = realism::simulated_frame(&s, 0, 0).expect("simulated frame");
+    (s, f)
+}
+
+/// Per row, the first and last pixel with depth.
+fn row_extent(f: &DepthFrame, y: u32) -> Option<(u32, u32)> {
+    let valid: Vec<u32> = (0..f.width())
+        .filter(|&x| f.metres(x, y).is_some())
+        .collect();
+    Some((*valid.first()?, *valid.last()?))
+}
+
+#[test]
+fn the_azure_kinect_mask_lies_where_the_real_cameras_does() {
+    let Some(real) = real("azure-kinect-mug.toml") else {
+        return;
+    };
+    let (_, sim) = mirror("azure-kinect-mug.toml");
+    assert_eq!((sim.width(), sim.height()), (real.width(), real.height()));
+    let mut off = Vec::new();
+    for y in (0..real.height()).step_by(8) {
+        if let (Some(r), Some(s)) = (row_extent(&real, y), row_extent(&sim, y)) {
+            // Only where the mask, not the image border, bounds the row.
+            if r.0 > 0 && s.0 > 0 {
+                off.push(r.0.abs_diff(s.0));
+            }
+            if r.1 + 1 < real.width() && s.1 + 1 < sim.width() {
+                off.push(r.1.abs_diff(s.1));
+            }
+        }
+    }
+    off.sort_unstable();
+    assert!(off.len() > 60, "{} rows bounded by the mask", off.len());
+    let median = off[off.len() / 2];
+    assert!(
+        median <= 6,
+        "the mask's edge is {median} px from the real one (median); {off:?}"
+    );
+    // Outside the mask nothing comes back: the simulated frame's corners have no depth.
+    assert!(sim.metres(0, 0).is_none() && sim.metres(sim.width() - 1, sim.height() - 1).is_none());
+}
+
+/// The goals of the report for a mirror; prints the table so a shortfall is seen, and
+/// returns which goals are met.
+fn report(case: &str, scenario: &str) -> Option<Vec<(String, bool)>> {
+    let real = real(case)?;
+    let (_, sim) = mirror(scenario);
+    let rows = realism::rows(&frame_stats(&real), &frame_stats(&sim));
+    let _ = writeln!(
+        std::io::stderr(),
+        "{case} against {scenario}:\n{}",
+        realism::table(&rows)
+    );
+    Some(
+        rows.into_iter()
+            .filter_map(|r| r.goal.map(|(_, met)| (r.name, met)))
+            .collect(),
+    )
+}
+
+#[test]
+fn the_mirror_scenarios_drop_as_many_pixels_as_the_real_frames() {
+    for (case, scenario) in [
+        ("adi-tof-wave.toml", "adi-tof-wave.toml"),
+        ("azure-kinect-mug.toml", "azure-kinect-mug.toml"),
+    ] {
+        let Some(goals) = report(case, scenario) else {
+            continue;
+        };
+        let invalid = goals.iter().find(|(n, _)| n.starts_with("invalid pixels"));
+        assert_eq!(
+            invalid.map(|g| g.1),
+            Some(true),
+            "{case}: invalid fraction within 25 %"
+        );
+        // The edge-fray and noise-slope goals are not met yet (issue 16): say so.
+        for (name, met) in goals.iter().filter(|g| !g.1) {
+            let _ = writeln!(std::io::stderr(), "SHORT: {case}: {name} (met: {met})");
+        }
+    }
+}
