@@ -64,6 +64,16 @@ pub struct RoomSpec {
     /// paint, 0.8).
     #[serde(default)]
     pub wall_albedo: Option<f32>,
+    /// Height of the walls (and of the ceiling, when there is one) above the floor, m.
+    #[serde(default = "room_height")]
+    pub height_m: f32,
+    /// Whether the room has a ceiling (white, as the walls).
+    #[serde(default)]
+    pub ceiling: bool,
+}
+
+fn room_height() -> f32 {
+    2.6
 }
 
 fn camera_height() -> f32 {
@@ -89,6 +99,8 @@ impl Default for RoomSpec {
             desk: None,
             clutter: 0,
             wall_albedo: None,
+            height_m: room_height(),
+            ceiling: false,
         }
     }
 }
@@ -121,6 +133,7 @@ impl RoomSpec {
         chk("camera_height_m", self.camera_height_m, 0.1, 3.0)?;
         chk("wall_distance_m", self.wall_distance_m, 0.5, 20.0)?;
         chk("width_m", self.width_m, 0.5, 30.0)?;
+        chk("height_m", self.height_m, self.camera_height_m + 0.05, 10.0)?;
         if let Some(d) = &self.desk {
             chk("desk.distance_m", d.distance_m, 0.2, self.wall_distance_m)?;
             chk("desk.height_m", d.height_m, 0.2, self.camera_height_m + 1.0)?;
@@ -143,7 +156,7 @@ impl RoomSpec {
     /// The room's pieces, clutter placed by `seed`.
     pub fn build(&self, seed: u64) -> Vec<RoomPiece> {
         let floor_y = self.camera_height_m;
-        let ceiling_y = floor_y - 2.6;
+        let ceiling_y = floor_y - self.height_m;
         let hw = self.width_m / 2.0;
         let zw = self.wall_distance_m;
         let mut out = vec![
@@ -152,7 +165,7 @@ impl RoomSpec {
                 mesh: Mesh::quad(
                     Vec3::new(-hw, ceiling_y, zw),
                     Vec3::new(2.0 * hw, 0.0, 0.0),
-                    Vec3::new(0.0, 2.6, 0.0),
+                    Vec3::new(0.0, self.height_m, 0.0),
                 ),
                 material: Material::Wall,
             },
@@ -166,13 +179,25 @@ impl RoomSpec {
                 material: Material::Floor,
             },
         ];
+        if self.ceiling {
+            out.push(RoomPiece {
+                name: "ceiling".into(),
+                // Facing down (its normal toward the camera's side of the room).
+                mesh: Mesh::quad(
+                    Vec3::new(-hw, ceiling_y, -0.5),
+                    Vec3::new(2.0 * hw, 0.0, 0.0),
+                    Vec3::new(0.0, 0.0, zw + 0.5),
+                ),
+                material: Material::Wall,
+            });
+        }
         if self.side_walls {
             for (name, x) in [("left_wall", -hw), ("right_wall", hw)] {
                 out.push(RoomPiece {
                     name: name.into(),
                     mesh: Mesh::quad(
                         Vec3::new(x, ceiling_y, -0.5),
-                        Vec3::new(0.0, 2.6, 0.0),
+                        Vec3::new(0.0, self.height_m, 0.0),
                         Vec3::new(0.0, 0.0, zw + 0.5),
                     ),
                     material: Material::Wall,

@@ -161,6 +161,14 @@ impl Simulator {
         } else {
             Vec::new()
         };
+        if config.phase_interval_s.is_some() && config.sensor.blurred(&config.profile).is_some() {
+            return Err(SimError::invalid(
+                "sensor.phase_interval_ms",
+                format!("{:?} s", config.phase_interval_s),
+                "absent with a point-spread function (radiometry psf_sigma_px > 0): the \
+                 staggered phase images are not spread between pixels yet",
+            ));
+        }
         let multipath = match config.multipath_patches {
             Some((nx, ny)) if !(1..=64).contains(&nx) || !(1..=64).contains(&ny) => {
                 return Err(SimError::invalid(
@@ -212,6 +220,23 @@ impl Simulator {
         noise_seed: u64,
         frame: &mut DepthFrame,
     ) -> Result<(), SimError> {
+        self.measure_whole(i, noise_seed, frame)?;
+        if matches!(self.config.sensor, SensorModel::Physical(_)) {
+            frame.fill_amplitude(&self.outputs.amplitude)?;
+        }
+        frame.sequence = i;
+        frame.timestamp_s = self.frame_time(i);
+        Ok(())
+    }
+
+    /// Measures frame `i` from the hits of the last cast, the whole frame at once (the
+    /// sensor's filters included), into `frame`'s samples and the sensor's outputs.
+    fn measure_whole(
+        &mut self,
+        i: u64,
+        noise_seed: u64,
+        frame: &mut DepthFrame,
+    ) -> Result<(), SimError> {
         let phase_hits = match self.phase_hits.as_slice() {
             [a, b, c] => Some([a.as_slice(), b.as_slice(), c.as_slice()]),
             _ => None,
@@ -229,13 +254,7 @@ impl Simulator {
         };
         let (sensor, outputs) = (&self.config.sensor, &mut self.outputs);
         self.pool
-            .install(|| sensor.measure(&inputs, frame, outputs))?;
-        if matches!(self.config.sensor, SensorModel::Physical(_)) {
-            frame.fill_amplitude(&self.outputs.amplitude)?;
-        }
-        frame.sequence = i;
-        frame.timestamp_s = self.frame_time(i);
-        Ok(())
+            .install(|| sensor.measure(&inputs, frame, outputs))
     }
 
     /// The configuration.
@@ -308,14 +327,20 @@ impl Simulator {
         }
         self.prepare(i);
         self.cast_measure_label(i, frame, truth)?;
-        if let (Some(filter), SensorModel::Physical(_)) =
-            (self.config.edge_filter, self.config.sensor)
-        {
-            let width = self.caster.grid().width() as usize;
-            self.outputs
-                .invalidate_flying_pixels(&filter, &self.config.profile, width);
+        if self.config.sensor.blurred(&self.config.profile).is_some() {
+            // The fused pass measured each pixel on its own; light spread between pixels
+            // needs the whole frame's hits, which the cast has left in `hits`.
+            self.measure_whole(i, self.noise_seed, frame)?;
+        } else {
+            if let (Some(filter), SensorModel::Physical(_)) =
+                (self.config.edge_filter, self.config.sensor)
+            {
+                let width = self.caster.grid().width() as usize;
+                self.outputs
+                    .invalidate_flying_pixels(&filter, &self.config.profile, width);
+            }
+            self.outputs.write_samples(frame);
         }
-        self.outputs.write_samples(frame);
         if matches!(self.config.sensor, SensorModel::Physical(_)) {
             frame.fill_amplitude(&self.outputs.amplitude)?;
         }

@@ -33,12 +33,12 @@ pub fn lange_constant(modulation_hz: f64) -> f32 {
 pub const MAX_FREQUENCIES: usize = 4;
 
 /// The light one set of rays brings: per frequency the phasor (Ar, Ai), and the background.
-#[derive(Debug, Clone, Copy, Default)]
-struct Light {
-    ar: [f32; MAX_FREQUENCIES],
-    ai: [f32; MAX_FREQUENCIES],
-    b: f32,
-    any: bool,
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(super) struct Light {
+    pub ar: [f32; MAX_FREQUENCIES],
+    pub ai: [f32; MAX_FREQUENCIES],
+    pub b: f32,
+    pub any: bool,
 }
 
 fn light(
@@ -92,9 +92,29 @@ pub(super) fn measure_pixel<R: Rng>(
     rays: &PixelRays,
     rng: &mut R,
 ) -> PixelResult {
+    let light = pixel_light(rad, freqs, rays);
+    demodulate(
+        profile,
+        rad,
+        freqs,
+        &light,
+        rays.grid,
+        rays.first_ray + rays.hits.len() / 2,
+        rng,
+    )
+}
+
+/// The light a pixel's rays bring, before the sensor's noise: per correlation sample
+/// (the four phase images, equal unless they are staggered) and the flags the rays alone
+/// decide (mixed, wrapped).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct PixelLight {
+    pub passes: [Light; 4],
+    pub flags: u8,
+}
+
+pub(super) fn pixel_light(rad: &Radiometry, freqs: &[f64], rays: &PixelRays) -> PixelLight {
     let spp = rays.hits.len();
-    let nf = freqs.len().min(MAX_FREQUENCIES);
-    let centre = rays.first_ray + spp / 2;
     // Correlation sample k sees the scene of its own phase image when they are staggered.
     let now = light(rays.hits, rays, rad, freqs);
     let passes: [Light; 4] = match rays.phase_hits {
@@ -106,18 +126,38 @@ pub(super) fn measure_pixel<R: Rng>(
         ],
         None => [now; 4],
     };
-    let (ar, ai, b) = (now.ar, now.ai, now.b);
-    let any = passes.iter().any(|p| p.any);
-    let mut out = PixelResult::default();
+    let mut flags = 0;
     if rays.mixed() {
-        out.flags |= flags::MIXED;
+        flags |= flags::MIXED;
     }
     let lowest = freqs.iter().cloned().fold(f64::INFINITY, f64::min);
     if let Some(h) = rays.hits.get(spp / 2).copied().flatten() {
         if (h.distance as f64) > C / (2.0 * lowest) {
-            out.flags |= flags::WRAPPED;
+            flags |= flags::WRAPPED;
         }
     }
+    PixelLight { passes, flags }
+}
+
+/// Noise, saturation, demodulation, unwrapping and encoding of a pixel's light;
+/// `centre_ray` is the ray whose direction converts radial distance to z.
+pub(super) fn demodulate<R: Rng>(
+    profile: &SensorProfile,
+    rad: &Radiometry,
+    freqs: &[f64],
+    light: &PixelLight,
+    grid: &crate::raycast::RayGrid,
+    centre_ray: usize,
+    rng: &mut R,
+) -> PixelResult {
+    let nf = freqs.len().min(MAX_FREQUENCIES);
+    let passes = light.passes;
+    let (ar, ai, b) = (passes[0].ar, passes[0].ai, passes[0].b);
+    let any = passes.iter().any(|p| p.any);
+    let mut out = PixelResult {
+        flags: light.flags,
+        ..Default::default()
+    };
     if !any || nf == 0 {
         out.flags |= flags::INVALID;
         return out;
@@ -162,16 +202,26 @@ pub(super) fn measure_pixel<R: Rng>(
     let list = &mut measured[..nf];
     list.sort_by(|p, q| p.0.total_cmp(&q.0));
     let mut dist = list[0].1;
+    // How far the coarser estimate fell from a whole number of the finer one's wraps, in
+    // wraps: 0 when the frequencies agree, up to ½ when unwrapping had to guess.
+    let mut disagreement = 0.0f64;
     for &(f, df) in &list[1..] {
         let range = C / (2.0 * f);
-        dist = df + ((dist - df) / range).round() * range;
+        let wraps = (dist - df) / range;
+        disagreement = disagreement.max((wraps - wraps.round()).abs());
+        dist = df + wraps.round() * range;
+    }
+    if disagreement > f64::from(rad.dealias_tolerance) {
+        out.amplitude_e = amplitude;
+        out.flags |= flags::INVALID;
+        return out;
     }
     let (fmax, _) = list[nf - 1];
     let idx = freqs.iter().position(|&f| f == fmax).unwrap_or(0);
     let a_true = (ar[idx] * ar[idx] + ai[idx] * ai[idx]).sqrt();
     out.amplitude_e = amplitude;
     out.sigma_m = lange_constant(fmax) * b.sqrt() / a_true.max(1e-6);
-    let (raw, f) = encode_distance(profile, rays.grid, centre, dist as f32);
+    let (raw, f) = encode_distance(profile, grid, centre_ray, dist as f32);
     out.raw = raw;
     out.flags |= f;
     if raw == 0 {

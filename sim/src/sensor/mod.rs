@@ -22,6 +22,7 @@ mod ideal;
 pub mod multipath;
 pub mod normal;
 pub mod preset;
+pub mod psf;
 pub mod radiometry;
 
 use rand::SeedableRng;
@@ -104,6 +105,8 @@ pub struct SensorOutputs {
     falloff_for: Option<(f32, radiometry::Illumination)>,
     /// Metres per pixel, the flying-pixel filter's scratch.
     edge_depth: Vec<f32>,
+    /// The point-spread function's whole-frame scratch.
+    psf: psf::PsfScratch,
     /// Row scratch of the range-gated fast path ([`gated::ROW_RUNS`] runs per row).
     row_scratch: Vec<f32>,
     /// Per pixel: z of its centre ray's unit direction, for `centre_spp` rays a pixel.
@@ -226,7 +229,27 @@ impl SensorModel {
             )));
         }
         let (ctx, bands) = self.bands(inputs, frame, out, path)?;
-        if path == Path::PerPixel {
+        if let Some((rad, freqs)) = self.blurred(inputs.profile) {
+            let Bands {
+                raw,
+                amplitude,
+                sigma_m,
+                flags,
+                psf,
+                ..
+            } = bands;
+            psf::measure(
+                inputs,
+                &rad,
+                freqs,
+                ctx.falloff,
+                psf,
+                raw,
+                amplitude,
+                sigma_m,
+                flags,
+            );
+        } else if path == Path::PerPixel {
             // Row by row with no bands, so the fast path's band arithmetic has something
             // to be checked against.
             let (w, spp) = (g.width() as usize, g.samples_per_pixel());
@@ -259,6 +282,19 @@ impl SensorModel {
         }
         out.write_samples(frame);
         Ok(())
+    }
+
+    /// The radiometry and frequencies when this model spreads light between pixels
+    /// ([`psf`]): a continuous-wave profile and a point-spread function wider than 0. Such
+    /// a frame is measured whole, not in bands.
+    pub fn blurred<'p>(&self, profile: &'p SensorProfile) -> Option<(Radiometry, &'p [f64])> {
+        match (self, &profile.principle) {
+            (
+                SensorModel::Physical(rad),
+                MeasurementPrinciple::ContinuousWave { modulation_hz },
+            ) if rad.psf_sigma_px > 0.0 => Some((*rad, modulation_hz.as_slice())),
+            _ => None,
+        }
     }
 
     /// Starts a measurement in bands of [`BAND_ROWS`] rows: checks the frame's size, sizes
@@ -344,6 +380,7 @@ impl SensorModel {
             falloff,
             row_scratch,
             centre_z,
+            psf,
             ..
         } = out;
         let ctx = BandContext {
@@ -362,6 +399,7 @@ impl SensorModel {
             scratch: row_scratch,
             band: w * BAND_ROWS,
             scratch_len: w * runs,
+            psf,
         };
         Ok((ctx, bands))
     }
@@ -379,6 +417,8 @@ pub struct Bands<'a> {
     band: usize,
     /// Scratch per band.
     scratch_len: usize,
+    /// Whole-frame scratch of a blurred measurement.
+    psf: &'a mut psf::PsfScratch,
 }
 
 /// A band from its parts, as the chunk iterators zip them.
@@ -507,11 +547,7 @@ impl BandContext<'_> {
         let w = g.width() as usize;
         let spp = g.samples_per_pixel();
         let falloff = self.falloff;
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(
-            inputs.seed
-                ^ inputs.frame.wrapping_mul(0x9e37_79b9_7f4a_7c15)
-                ^ (y as u64).wrapping_mul(0xd1b5_4a32_d192_ed03),
-        );
+        let mut rng = row_rng(inputs, y);
         let pixel = |x: usize| {
             let pix = y * w + x;
             PixelRays {
@@ -604,6 +640,16 @@ impl SensorOutputs {
             DepthSamples::Unit16(v) => v.iter_mut().zip(&self.raw).for_each(|(s, &r)| *s = r),
         }
     }
+}
+
+/// The noise generator of row `y` of a frame: seeded by (seed, frame, row), so a row's
+/// noise does not depend on which thread measures it.
+pub(crate) fn row_rng(inputs: &SensorInputs, y: usize) -> rand_xoshiro::Xoshiro256PlusPlus {
+    rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(
+        inputs.seed
+            ^ inputs.frame.wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            ^ (y as u64).wrapping_mul(0xd1b5_4a32_d192_ed03),
+    )
 }
 
 /// Which implementation [`SensorModel::measure_with`] runs.

@@ -19,6 +19,15 @@ pub struct PresetPhysics {
     pub edge_filter: Option<EdgeFilter>,
 }
 
+/// The point-spread function of the new continuous-wave presets, pixels: assumed, chosen
+/// so a simulated edge frays as a real one (2.9–3.5 px between its settled sides in the
+/// adi-tof-wave and azure-kinect-mug frames, `vts realism`).
+const PSF_SIGMA_PX: f32 = 1.5;
+
+/// The new continuous-wave presets' dealiasing tolerance, in wraps of the finer frequency:
+/// assumed (a quarter wrap: a coarse estimate that far off is as likely wrong as right).
+const DEALIAS_TOLERANCE: f32 = 0.25;
+
 /// Reflectance of the dark target data sheets state their range and noise for (15 %:
 /// the Azure Kinect's "15 %–95 % reflectivity" operating range).
 const DARK_TARGET_ALBEDO: f32 = 0.15;
@@ -55,6 +64,8 @@ impl PresetPhysics {
                 min_amplitude_e: 300.0,
                 falloff_power: 4.0,
                 illumination: Illumination::Full,
+                psf_sigma_px: 0.0,
+                dealias_tolerance: 0.5,
             }),
             Preset::Cw20 => Self::plain(Radiometry::cw20()),
             // Assumed electrons; the flying-pixel filter is libfreenect2's (its defaults),
@@ -69,21 +80,41 @@ impl PresetPhysics {
                     min_amplitude_e: 250.0,
                     falloff_power: 4.0,
                     illumination: Illumination::Full,
+                    psf_sigma_px: 0.0,
+                    dealias_tolerance: 0.5,
                 },
                 edge_filter: Some(EdgeFilter::LIBFREENECT2),
             },
-            // σ ≤ 17 mm at the range limit (Azure Kinect DK specification: random error);
-            // the hexagon fitted to a real NFOV frame's mask (azure-kinect-mug: corners at
-            // x/z = ±0.69, edges at 60°); mixed pixels invalidated as the SDK documents
-            // (the filter's thresholds assumed equal to libfreenect2's).
-            Preset::AzureKinectNfov => Self::datasheet(
-                &profile,
-                0.017,
-                Illumination::Hexagon { circumradius: 0.69 },
-            ),
+            // The specification's random error, σ ≤ 17 mm, is a bound a device meets with
+            // margin: the real azure-kinect-mug frame's walls at 1.0–1.5 m read with
+            // 0.68 mm (plane-fit residual, `vts realism`). The signal is solved from that
+            // (σ 0.61 mm after the 1 mm quantisation's 0.29 mm, on a white wall of albedo
+            // 0.8, assumed, at 1.25 m). The hexagon is fitted to the same frame's mask
+            // (corners at x/z = ±0.69, edges at 60°); mixed pixels are invalidated as the
+            // SDK documents (the filter's thresholds assumed equal to libfreenect2's).
+            Preset::AzureKinectNfov => {
+                let mut p = Self::datasheet(
+                    &profile,
+                    0.017,
+                    Illumination::Hexagon { circumradius: 0.69 },
+                );
+                p.radiometry = p
+                    .radiometry
+                    .solve_signal(fmax(&profile), 1.25, 0.8, 0.00061);
+                // "Automatic per pixel gain selection enabling large dynamic range" (the DK's
+                // depth camera documentation): a real mug 0.3 m away reads (the frame); a
+                // white surface saturates nearer than 0.15 m (assumed).
+                p.radiometry.full_well_e = white_saturation(&p.radiometry, 0.15);
+                p
+            }
             // σ 10 mm at the range limit: assumed; no mask (the ADI frame is lit to its
-            // corners).
-            Preset::Adtf3175 => Self::datasheet(&profile, 0.010, Illumination::Full),
+            // corners); no flying-pixel filter: the real frame keeps its flying pixels
+            // (13 % of the pixels within 3 px of a step lie between its sides, against 2 %
+            // in the Azure Kinect's frame, which invalidates them).
+            Preset::Adtf3175 => Self {
+                edge_filter: None,
+                ..Self::datasheet(&profile, 0.010, Illumination::Full)
+            },
             // σ < 1 mm to 5.5 m (Basler blaze-101 data sheet, temporal noise), taken on an
             // albedo-0.9 target (assumed); below, at the 10 m limit, it is larger.
             Preset::Blaze101 => {
@@ -122,6 +153,8 @@ impl PresetPhysics {
             min_amplitude_e: 0.0,
             falloff_power: 4.0,
             illumination,
+            psf_sigma_px: PSF_SIGMA_PX,
+            dealias_tolerance: DEALIAS_TOLERANCE,
         }
         .solve_signal(
             fmax(profile),
@@ -130,14 +163,18 @@ impl PresetPhysics {
             sigma_at_limit_m,
         );
         r.min_amplitude_e = dark_target_threshold(&r, profile);
-        // Each correlation sample holds about B + a = a·(1/contrast + 1) at the white
-        // surface's amplitude.
-        r.full_well_e = r.amplitude(0.3, 1.0, 1.0, 1.0) * (1.0 / r.contrast + 1.0);
+        r.full_well_e = white_saturation(&r, 0.3);
         Self {
             radiometry: r,
             edge_filter: Some(EdgeFilter::LIBFREENECT2),
         }
     }
+}
+
+/// A full well that a white surface `distance_m` away fills: each correlation sample holds
+/// about B + a = a·(1/contrast + 1) at its amplitude, electrons.
+fn white_saturation(r: &Radiometry, distance_m: f32) -> f32 {
+    r.amplitude(distance_m, 1.0, 1.0, 1.0) * (1.0 / r.contrast + 1.0)
 }
 
 /// Half the amplitude of the dark target at the range limit, electrons.
@@ -177,14 +214,29 @@ mod tests {
         );
     }
 
+    fn sigma(r: &Radiometry, p: &SensorProfile, d: f32, albedo: f32) -> f32 {
+        let a = r.amplitude(d, albedo, 1.0, 1.0);
+        super::super::cw::lange_constant(fmax(p)) * r.background(a, albedo).sqrt() / a
+    }
+
     #[test]
-    fn the_azure_kinect_preset_meets_its_noise_specification() {
+    fn the_azure_kinect_preset_meets_its_specification_with_the_real_frames_margin() {
         let p = SensorProfile::azure_kinect_nfov();
         let r = PresetPhysics::of(Preset::AzureKinectNfov).radiometry;
-        let a = r.amplitude(3.86, DARK_TARGET_ALBEDO, 1.0, 1.0);
-        let sigma = super::super::cw::lange_constant(fmax(&p))
-            * r.background(a, DARK_TARGET_ALBEDO).sqrt()
-            / a;
-        assert!((sigma - 0.017).abs() < 1e-4, "{sigma}");
+        assert!((sigma(&r, &p, 1.25, 0.8) - 0.00061).abs() < 1e-6);
+        let limit = sigma(&r, &p, 3.86, DARK_TARGET_ALBEDO);
+        assert!(
+            limit < 0.017,
+            "{limit} m at the range limit, within the specification"
+        );
+        // Still reported there: the threshold is below the dark target's amplitude.
+        assert!(r.min_amplitude_e < r.amplitude(3.86, DARK_TARGET_ALBEDO, 1.0, 1.0));
+    }
+
+    #[test]
+    fn the_blaze_preset_meets_its_data_sheet() {
+        let p = SensorProfile::blaze_101();
+        let r = PresetPhysics::of(Preset::Blaze101).radiometry;
+        assert!((sigma(&r, &p, 5.5, 0.9) - 0.001).abs() < 1e-5);
     }
 }

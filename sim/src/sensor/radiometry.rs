@@ -47,6 +47,20 @@ pub struct Radiometry {
     /// Where the emitter shines; outside it a pixel gets no signal (and so no depth).
     #[serde(default)]
     pub illumination: Illumination,
+    /// Standard deviation of the optics' point-spread function, pixels (continuous wave;
+    /// 0: each pixel sees only its own rays). See [`super::psf`].
+    #[serde(default)]
+    pub psf_sigma_px: f32,
+    /// Multi-frequency continuous wave: the depth engine invalidates a pixel whose coarser
+    /// frequency lands farther than this from a whole number of a finer one's wraps
+    /// (fraction of a wrap; ½, the default, never invalidates). Low-signal pixels, whose
+    /// coarse phase is noisiest, drop out one by one.
+    #[serde(default = "never_dealias")]
+    pub dealias_tolerance: f32,
+}
+
+fn never_dealias() -> f32 {
+    0.5
 }
 
 /// The emitter's illuminated field, in the image plane at unit depth (x/z, y/z of a ray).
@@ -99,6 +113,9 @@ impl Illumination {
     }
 }
 
+/// Widest point-spread function a radiometry may have, pixels.
+pub const MAX_PSF_SIGMA_PX: f32 = 4.0;
+
 /// The reference conditions of the `cw20` profile's 4 mm repeatability.
 pub const CW20_REFERENCE: (f32, f32, f32) = (2.0, 0.9, 0.004); // (distance m, albedo, sigma m)
 
@@ -140,6 +157,8 @@ impl Radiometry {
             min_amplitude_e: 1_000.0,
             falloff_power: 4.0,
             illumination: Illumination::Full,
+            psf_sigma_px: 0.0,
+            dealias_tolerance: 0.5,
         }
         .solve_signal(20.0e6, d, albedo, sigma)
     }
@@ -155,6 +174,8 @@ impl Radiometry {
             && self.min_amplitude_e >= 0.0
             && self.falloff_power >= 0.0
             && self.illumination.valid()
+            && (0.0..=MAX_PSF_SIGMA_PX).contains(&self.psf_sigma_px)
+            && (0.0..=0.5).contains(&self.dealias_tolerance)
             && [
                 self.signal_at_1m_e,
                 self.ambient_e,
@@ -171,7 +192,10 @@ impl Radiometry {
             Err(SimError::invalid(
                 "sensor.radiometry",
                 format!("{self:?}"),
-                "positive finite values, 0 < contrast <= 1 and a positive illumination radius",
+                format!(
+                    "positive finite values, 0 < contrast <= 1, a positive illumination radius \
+                     0 <= psf_sigma_px <= {MAX_PSF_SIGMA_PX} and 0 <= dealias_tolerance <= 0.5"
+                ),
             ))
         }
     }
