@@ -10,6 +10,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use vts_camera::SensorProfile;
 use vts_sim::actor::ActorSpec;
+use vts_sim::pose::CameraPose;
 use vts_sim::props::PropSpec;
 use vts_sim::room::RoomSpec;
 use vts_sim::sensor::{PresetPhysics, Radiometry, SensorModel};
@@ -105,6 +106,10 @@ pub struct Scenario {
     /// The room.
     #[serde(default)]
     pub room: RoomSpec,
+    /// The camera's orientation in the room (`[camera]`: `pitch_deg`, `yaw_deg`,
+    /// `roll_deg`; level when absent). Its height is `room.camera_height_m`.
+    #[serde(default)]
+    pub camera: CameraPose,
     /// The touch planes.
     pub touch: TouchSection,
     /// The people; the first is the user.
@@ -387,6 +392,9 @@ impl Scenario {
         if let Err(e) = self.room.validate() {
             return sim_err(e, "[room]");
         }
+        if let Err(e) = self.camera.validate() {
+            return sim_err(e, "[camera]");
+        }
         for (i, p) in self.props.iter().enumerate() {
             if let Err(e) = p.validate() {
                 return nth_err(text, origin, "[[props]]", i, format!("prop {}: {e}", i + 1));
@@ -577,6 +585,7 @@ impl Scenario {
                 people: self.people.clone(),
                 props: self.props.clone(),
                 detail: self.detail,
+                camera: self.camera,
             },
             planes: self.planes(),
             duration_s: self.duration_s,

@@ -16,6 +16,7 @@ pub mod hand;
 pub mod ik;
 pub mod mesh;
 pub mod objects;
+pub mod pose;
 pub mod props;
 pub mod raycast;
 pub mod room;

@@ -7,6 +7,7 @@ use crate::actor::{Actor, ActorSpec};
 use crate::body::Part;
 use crate::mesh::Mesh;
 use crate::objects::{Label, Material, ObjectInfo};
+use crate::pose::CameraPose;
 use crate::props::{simulate, PropSpec, PropTrajectory};
 use crate::raycast::Instance;
 use crate::room::RoomSpec;
@@ -28,6 +29,9 @@ pub struct SceneSpec {
     /// Tessellation scale of the bodies (1.0: about 22 000 triangles a person, 1.2: 31 000).
     #[serde(default = "detail")]
     pub detail: f32,
+    /// The camera's orientation in the room (level by default).
+    #[serde(default)]
+    pub camera: CameraPose,
 }
 
 fn detail() -> f32 {
@@ -41,6 +45,7 @@ impl Default for SceneSpec {
             people: Vec::new(),
             props: Vec::new(),
             detail: 1.0,
+            camera: CameraPose::default(),
         }
     }
 }
@@ -68,12 +73,16 @@ pub struct Scene {
     static_instances: Vec<Instance>,
     actors: Vec<PlacedActor>,
     props: Vec<PlacedProp>,
+    /// Level frame to camera frame ([`CameraPose::level_to_camera`]).
+    to_camera: Affine3A,
 }
 
 impl Scene {
     /// Builds the scene; `duration_s` bounds the props' simulation, `seed` places clutter.
     pub fn build(spec: &SceneSpec, duration_s: f32, seed: u64) -> Result<Self, SimError> {
         spec.room.validate()?;
+        spec.camera.validate()?;
+        let to_camera = spec.camera.level_to_camera();
         let mut meshes = Vec::new();
         let mut objects = Vec::new();
         let mut static_instances = Vec::new();
@@ -102,7 +111,7 @@ impl Scene {
             );
             static_instances.push(Instance {
                 mesh,
-                to_world: Affine3A::IDENTITY,
+                to_world: to_camera,
                 object,
             });
         }
@@ -180,7 +189,14 @@ impl Scene {
             static_instances,
             actors,
             props,
+            to_camera,
         })
+    }
+
+    /// The transform from the level frame the room and people are laid out in to the
+    /// camera frame everything is rendered and reported in ([`CameraPose`]).
+    pub fn to_camera(&self) -> Affine3A {
+        self.to_camera
     }
 
     /// Every mesh, indexed by [`Instance::mesh`].
@@ -222,7 +238,7 @@ impl Scene {
             for (k, s) in pa.actor.model.segments.iter().enumerate() {
                 out.push(Instance {
                     mesh: pa.first_mesh + k as u32,
-                    to_world: pa.actor.world[s.joint],
+                    to_world: self.to_camera * pa.actor.world[s.joint],
                     object: pa.first_object + k as u16,
                 });
             }
@@ -231,7 +247,7 @@ impl Scene {
             if let Some(pose) = p.trajectory.sample(t) {
                 out.push(Instance {
                     mesh: p.mesh,
-                    to_world: pose,
+                    to_world: self.to_camera * pose,
                     object: p.object,
                 });
             }

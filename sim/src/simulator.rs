@@ -161,6 +161,14 @@ impl Simulator {
         } else {
             Vec::new()
         };
+        if config.multipath_patches.is_some() && !config.scene.camera.is_level() {
+            return Err(SimError::invalid(
+                "sensor.multipath",
+                "true",
+                "false with a turned camera ([camera] angles): the bouncing wall is laid out \
+                 for a level camera",
+            ));
+        }
         if config.phase_interval_s.is_some() && config.sensor.blurred(&config.profile).is_some() {
             return Err(SimError::invalid(
                 "sensor.phase_interval_ms",
@@ -447,8 +455,9 @@ impl Simulator {
         };
         let k = &self.config.profile.intrinsics;
         for side in Side::BOTH {
-            let palm = user.model.palm_world(&user.world, side);
-            let tip = user.model.index_tip_world(&user.world, side);
+            let to_camera = self.scene.to_camera();
+            let palm = to_camera.transform_point3(user.model.palm_world(&user.world, side));
+            let tip = to_camera.transform_point3(user.model.index_tip_world(&user.world, side));
             let label = match side {
                 Side::Left => Label::LeftHand,
                 Side::Right => Label::RightHand,

@@ -27,6 +27,7 @@ fn config(
             people,
             props: vec![],
             detail: 0.5,
+            camera: Default::default(),
         },
         planes: vec![],
         duration_s,

@@ -23,6 +23,7 @@ fn wall_frame(profile: SensorProfile) -> (vts_camera::DepthFrame, vts_sim::Truth
             people: vec![],
             props: vec![],
             detail: 0.5,
+            camera: Default::default(),
         },
         planes: vec![],
         duration_s: 1.0 / profile.fps,

@@ -61,6 +61,7 @@ fn scene_spec(x: f32, z: f32, yaw: f32, l: [f32; 3], r: [f32; 3], height: f32) -
             restitution: 0.6,
         }],
         detail: 0.6,
+        camera: Default::default(),
     }
 }
 

@@ -23,6 +23,8 @@ pub struct PsfScratch {
     across: Vec<Light>,
     flags: Vec<u8>,
     weights: Vec<f32>,
+    /// The σ `weights` was computed for.
+    weights_for: f32,
 }
 
 fn gaussian(sigma_px: f32) -> Vec<f32> {
@@ -85,11 +87,15 @@ pub(super) fn measure(
         across,
         flags,
         weights,
+        weights_for,
     } = scratch;
     light.resize(n, Light::default());
     across.resize(n, Light::default());
     flags.resize(n, 0);
-    *weights = gaussian(rad.psf_sigma_px);
+    if weights.is_empty() || *weights_for != rad.psf_sigma_px {
+        *weights = gaussian(rad.psf_sigma_px);
+        *weights_for = rad.psf_sigma_px;
+    }
     // The light each pixel's own rays bring.
     light
         .par_chunks_mut(w)
