@@ -116,11 +116,14 @@ impl PresetPhysics {
                 ..Self::datasheet(&profile, 0.010, Illumination::Full)
             },
             // σ < 1 mm to 5.5 m (Basler blaze-101 data sheet, temporal noise), taken on an
-            // albedo-0.9 target (assumed); below, at the 10 m limit, it is larger.
+            // albedo-0.9 target (assumed); farther it grows. The threshold and the full well
+            // follow from that signal as for the other data-sheet presets.
             Preset::Blaze101 => {
                 let mut p = Self::datasheet(&profile, 0.004, Illumination::Full);
-                p.radiometry = p.radiometry.solve_signal(fmax(&profile), 5.5, 0.9, 0.001);
-                p.radiometry.min_amplitude_e = dark_target_threshold(&p.radiometry, &profile);
+                let r = &mut p.radiometry;
+                *r = r.solve_signal(fmax(&profile), 5.5, 0.9, 0.001);
+                r.min_amplitude_e = dark_target_threshold(r, &profile);
+                r.full_well_e = white_saturation(r, 0.3);
                 p
             }
         }
