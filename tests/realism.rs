@@ -189,6 +189,15 @@ fn the_optics_spread_fray_an_edge_over_pixels_and_a_sharp_lens_does_not() {
     // The ADI mirror (a hand and an arm before a wall) with the preset's point-spread
     // function and with none; no real data needed.
     let (mut scenario, blurred) = mirror("adi-tof-wave.toml");
+    // The spread frame on one thread: the same bytes as on all cores.
+    let one = {
+        let mut sim = vts_sim::Simulator::new(scenario.sim_config(1).expect("cfg")).expect("sim");
+        sim.render(0).expect("render").0
+    };
+    assert_eq!(
+        one, blurred,
+        "the point-spread path depends on the thread count"
+    );
     let profile = scenario.profile().expect("profile");
     let mut sharp = PresetPhysics::for_profile(&profile)
         .expect("preset")
@@ -200,12 +209,6 @@ fn the_optics_spread_fray_an_edge_over_pixels_and_a_sharp_lens_does_not() {
     let (b, s) = (frame_stats(&blurred).edges, frame_stats(&sharp).edges);
     assert!(s.fray_width_px < 0.5, "sharp: {s:?}");
     assert!(b.fray_width_px >= 2.0, "blurred: {b:?}");
-    // The same scene at the same seed on one thread: the same bytes.
-    let one = {
-        let mut sim = vts_sim::Simulator::new(scenario.sim_config(1).expect("cfg")).expect("sim");
-        sim.render(0).expect("render").0
-    };
-    assert_eq!(one, sharp);
 }
 
 #[test]
