@@ -24,12 +24,48 @@ pub(crate) fn toml_error(
     e: &toml::de::Error,
 ) -> HarnessError {
     let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+    // A value the types refused (an unknown name, a wrong type) is named by its key path,
+    // as the checks after parsing name theirs.
+    let key = e
+        .span()
+        .and_then(|s| key_path_at(text, s.start))
+        .map_or(String::new(), |k| format!("{k}: "));
     HarnessError::Scenario {
         path: origin.into(),
         line,
         column,
-        message: format!("{prefix}{}", e.message().trim()),
+        message: format!("{prefix}{key}{}", e.message().trim()),
     }
+}
+
+/// The dotted key path (`people.clothing.sleeves`) of the `key = value` whose value holds
+/// byte `offset`, from the last table header before it; none when `offset` is not in a
+/// value.
+fn key_path_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = &text[start..];
+    let line = &line[..line.find('\n').unwrap_or(line.len())];
+    let eq = line.find('=')?;
+    let key = line[..eq].trim();
+    let bare = |k: &str| {
+        !k.is_empty()
+            && k.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.')
+    };
+    if start + eq >= offset || !bare(key) {
+        return None;
+    }
+    let table = text[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|h| h.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    Some(match table {
+        Some(t) if !t.is_empty() => format!("{t}.{key}"),
+        _ => key.to_string(),
+    })
 }
 
 /// Where `key = ` first appears at the start of a line (for values checked after parsing).

@@ -88,6 +88,23 @@ pub struct TouchSection {
     /// Explicit planes (hover first, then touch), instead of the two distances.
     #[serde(default)]
     pub planes: Vec<TouchPlane>,
+    /// The frame the planes are given in: the camera's (what it reports, the default) or
+    /// the room's level frame (`[camera]` turns them with the camera, so a plane stays
+    /// upright in the room however the camera is tilted).
+    #[serde(default)]
+    pub frame: PlaneFrame,
+}
+
+/// The frame touch planes are given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlaneFrame {
+    /// The camera's own frame: `hover_m` and `touch_m` along its optical axis.
+    #[default]
+    Camera,
+    /// The room's level frame (the optical centre at the origin, y down, z forward along
+    /// the floor): `hover_m` and `touch_m` are distances along the floor.
+    Room,
 }
 
 /// A whole scenario file.
@@ -346,6 +363,16 @@ impl Scenario {
                 if c >= h {
                     return err("touch_m", format!("touch_m = {c} is not nearer the camera than hover_m = {h}; expected touch_m < hover_m"));
                 }
+                if t.frame == PlaneFrame::Room {
+                    for p in self.planes() {
+                        if let Err(e) = p.validate() {
+                            return err(
+                                "frame",
+                                format!("frame = \"room\" with the [camera] pose: {e}"),
+                            );
+                        }
+                    }
+                }
             }
             (None, None, false) => {
                 if t.planes.len() != 2 {
@@ -360,6 +387,14 @@ impl Scenario {
                 for p in &t.planes {
                     if let Err(e) = p.validate() {
                         return sim_err(e, "normal");
+                    }
+                }
+                for p in self.planes() {
+                    if let Err(e) = p.validate() {
+                        return err(
+                            "frame",
+                            format!("frame = \"room\" with the [camera] pose: {e}"),
+                        );
                     }
                 }
             }
@@ -544,11 +579,27 @@ impl Scenario {
         Ok(crate::settings::overlay::with_planes(&cfg, &self.planes()))
     }
 
-    /// The two touch planes (hover, touch).
+    /// The two touch planes (hover, touch), in the camera's frame.
     pub fn planes(&self) -> Vec<TouchPlane> {
-        match (self.touch.hover_m, self.touch.touch_m) {
+        let given = match (self.touch.hover_m, self.touch.touch_m) {
             (Some(h), Some(c)) => vec![TouchPlane::at_z(h), TouchPlane::at_z(c)],
             _ => self.touch.planes.clone(),
+        };
+        match self.touch.frame {
+            PlaneFrame::Camera => given,
+            PlaneFrame::Room => {
+                // A rotation about the optical centre: n·p = d in the room is (R n)·p' = d.
+                let to_camera = self.camera.level_to_camera();
+                given
+                    .into_iter()
+                    .map(|p| TouchPlane {
+                        normal: to_camera
+                            .transform_vector3(glam::Vec3::from(p.normal))
+                            .to_array(),
+                        offset_m: p.offset_m,
+                    })
+                    .collect()
+            }
         }
     }
 
@@ -628,7 +679,7 @@ mod tests {
             (&format!("{BASE}colour = 3\n"), &["bad.toml:8:1", "colour"]),
             (&BASE.replace("duration_s = 1.0", "duration_s = \"long\""), &["bad.toml:2:", "expected f32"]),
             (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.2]\nheight = 2\n"), &["bad.toml:10:1", "height", "position_m"]),
-            (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.2]\n[[people.gestures]]\nkind = \"wave\"\nhand = \"left\"\n"), &["bad.toml:", "wave", "tap"]),
+            (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.2]\n[[people.gestures]]\nkind = \"salute\"\nhand = \"left\"\n"), &["bad.toml:", "salute", "tap"]),
             (&BASE.replace("[sensor]\n", "[sensor]\nrays_per_pixel_axis = 9\n"), &["bad.toml:4:1", "1 to 4"]),
             (&BASE.replace("name = \"x\"\n", ""), &["bad.toml:", "name"]),
             (&BASE.replace("[sensor]\n", "[sensor]\nmodel = \"exact\"\n"), &["bad.toml:4:", "exact", "physical", "ideal"]),

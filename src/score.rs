@@ -5,8 +5,8 @@
 //!
 //! Definitions:
 //! - A truth hand is *visible* when at least `min_visible_px` of its pixels and its fingertip
-//!   are in view, and *scored* when it is also raised: its fingertip nearer than
-//!   `raised_m` behind the hover plane. The tracker's measured hands are matched to the
+//!   are in view, and *scored* when it is also raised: not hanging at rest (the truth's
+//!   `at_rest`) and its fingertip nearer than `raised_m` behind the hover plane. The tracker's measured hands are matched to the
 //!   visible truth hands each frame by the least total 3D fingertip distance within `gate_mm`.
 //!   A match with a scored hand is a true positive; a match with a visible hand that is not
 //!   raised (a hand at rest, say) counts neither way, and so does an unmatched measured hand
@@ -271,7 +271,8 @@ pub fn score(
         let a = assign(&cost, visible.len().min(MAX), measured.len());
         let mut taken = vec![false; measured.len()];
         for (ti, th) in visible.iter().take(MAX).enumerate() {
-            let scored = hover.signed_distance(mm(th.fingertip_m)) < cfg.raised_m * 1000.0;
+            let scored =
+                !th.at_rest && hover.signed_distance(mm(th.fingertip_m)) < cfg.raised_m * 1000.0;
             match a[ti] {
                 Some(mi) => {
                     taken[mi] = true;
@@ -318,7 +319,7 @@ pub fn score(
         // its way up) is that hand, not a false positive, though it is not scored either.
         let near_unscored = |p: [f32; 3]| {
             visible.iter().any(|th| {
-                hover.signed_distance(mm(th.fingertip_m)) >= cfg.raised_m * 1000.0
+                (th.at_rest || hover.signed_distance(mm(th.fingertip_m)) >= cfg.raised_m * 1000.0)
                     && [th.fingertip_m, th.palm_m]
                         .iter()
                         .any(|q| dist3(p, mm(*q)) <= 2.5 * cfg.gate_mm as f64)

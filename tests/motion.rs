@@ -1,10 +1,10 @@
-//! The library's people move as people can: no move between two scripted targets (one
-//! gesture to the next, or within a gesture other than a flick) takes a fingertip faster
-//! than [`MAX_FINGERTIP_SPEED_MPS`], with a margin for the arm's inverse kinematics.
+//! The library's people move as people can: no move between two scripted targets or from
+//! and to rest (one gesture to the next, or within a gesture other than a flick) takes a
+//! fingertip faster than [`MAX_FINGERTIP_SPEED_MPS`], with a margin for the arm's inverse
+//! kinematics.
 //!
-//! Raising a hand from rest and lowering it are not held to it yet: the IK does not start
-//! from the resting arm's exact pose, so the first frame of a raise moves the fingertip by
-//! up to 3 cm.
+//! Raising a hand from rest and lowering it are held to it too: the arm blends from (and to)
+//! the resting pose itself.
 
 use vts::scenario::Scenario;
 use vts_sim::script::MAX_FINGERTIP_SPEED_MPS;
@@ -36,10 +36,11 @@ fn fastest_fingertip(path: &std::path::Path) -> (f32, f32) {
             for k in 0..2 {
                 let seg = user.tracks()[k].sample(t);
                 let before = user.tracks()[k].sample(t - 1.0 / RATE_HZ);
-                let between_targets = [seg, before]
+                // Either sample moving: the step from rest into a raise counts too.
+                let moving = [seg, before]
                     .iter()
-                    .all(|s| s.from.is_some() && s.to.is_some());
-                if !between_targets {
+                    .any(|s| s.from.is_some() || s.to.is_some());
+                if !moving {
                     continue;
                 }
                 let v = tips[k].distance(prev[k]) * RATE_HZ;

@@ -20,6 +20,7 @@ fn th(side: Side, tip_mm: [f32; 3], px: [f32; 2]) -> HandTruth {
         fingertip_visible: true,
         plane_distance_m: vec![m[2] - 1.05, m[2] - 0.95],
         reached: true,
+        at_rest: false,
     }
 }
 

@@ -1,6 +1,7 @@
 //! Whole frames of the reference scene (one person, Zcam 320×240): pose, prepare, cast,
 //! measure with the sensor model, fill the ground truth. `ideal` is the simple reference
-//! (exact distances); `physical` adds the range-gated noise model.
+//! (exact distances); `physical` adds the range-gated noise model; `_office` furnishes the
+//! room with the office preset (desk, monitor, chair, shelf of books, door).
 //!
 //! The `sensor_320x240` group times the range-gated measurement alone on one frame's hits:
 //! the row path against its per-pixel definition (`SensorModel::measure_reference`, the
@@ -9,11 +10,13 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use vts_sim::raycast::{BlasMesh, Caster, RayGrid};
+use vts_sim::room::RoomPreset;
 use vts_sim::sensor::{Radiometry, SensorInputs, SensorModel, SensorOutputs};
 use vts_sim::Simulator;
 
-fn sim(physical: bool, sub: u32, threads: usize) -> Simulator {
+fn sim(physical: bool, sub: u32, threads: usize, room: RoomPreset) -> Simulator {
     let mut cfg = vts_sim::simulator::reference_config();
+    cfg.scene.room.preset = room;
     if physical {
         cfg.sensor = SensorModel::Physical(Radiometry::for_profile(&cfg.profile).expect("preset"));
     }
@@ -24,14 +27,16 @@ fn sim(physical: bool, sub: u32, threads: usize) -> Simulator {
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("render_frame_320x240");
-    for (name, physical, sub, threads) in [
-        ("ideal_1ray_1thread", false, 1, 1),
-        ("physical_1ray_1thread", true, 1, 1),
-        ("physical_2x2_1thread", true, 2, 1),
-        ("physical_1ray_2threads", true, 1, 2),
-        ("physical_2x2_2threads", true, 2, 2),
+    let (empty, office) = (RoomPreset::Empty, RoomPreset::Office);
+    for (name, physical, sub, threads, room) in [
+        ("ideal_1ray_1thread", false, 1, 1, empty),
+        ("physical_1ray_1thread", true, 1, 1, empty),
+        ("physical_1ray_1thread_office", true, 1, 1, office),
+        ("physical_2x2_1thread", true, 2, 1, empty),
+        ("physical_1ray_2threads", true, 1, 2, empty),
+        ("physical_2x2_2threads", true, 2, 2, empty),
     ] {
-        let mut s = sim(physical, sub, threads);
+        let mut s = sim(physical, sub, threads, room);
         let mut frame = s.blank_frame().expect("frame");
         let mut truth = vts_sim::Truth::default();
         let n = s.frame_count();

@@ -6,7 +6,8 @@
 use glam::{Affine3A, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::body::{hand_rotation, BodyModel, BodyParams, Effector, Side};
+use crate::body::{hand_rotation, BodyModel, BodyParams, Effector, Part, Segment, Side};
+use crate::clothing::{hair_shell, Clothing, HAIR_SEGMENT};
 use crate::hand::{HandPose, HandShape};
 use crate::script::{tracks_from_gestures, Facing, Gesture, HandTrack};
 use crate::SimError;
@@ -54,7 +55,14 @@ pub struct ActorSpec {
     /// reflects less, down to about 0.2 at 850 nm).
     #[serde(default)]
     pub skin_albedo: Option<f32>,
+    /// What the person wears (`[people.clothing]`; default: shirt and trousers, bare arms,
+    /// no hair).
+    #[serde(default)]
+    pub clothing: Clothing,
 }
+
+/// How far hair stands off the scalp, m (assumed: short to medium hair).
+const HAIR_THICKNESS_M: f32 = 0.012;
 
 fn sway() -> f32 {
     0.01
@@ -99,10 +107,12 @@ pub struct Actor {
     pub local: Vec<Quat>,
     /// This frame's joint frames in the camera frame.
     pub world: Vec<Affine3A>,
-    rest_effectors: [[Vec3; 2]; 2],
+    rest: [RestArm; 2],
     floor_y: f32,
     /// Whether each hand's target was reachable this frame.
     pub reached: [bool; 2],
+    /// Whether each hand hangs at rest this frame (no target before or after it).
+    pub at_rest: [bool; 2],
 }
 
 impl Actor {
@@ -152,7 +162,23 @@ impl Actor {
                 ));
             }
         }
-        let model = BodyModel::new(spec.body, detail)?;
+        spec.clothing.validate()?;
+        let mut model = BodyModel::new(spec.body, detail)?;
+        if spec.clothing.hair_albedo.is_some() {
+            let head = model
+                .segments
+                .iter()
+                .find(|s| s.joint == model.joints.head)
+                .map(|s| hair_shell(&s.mesh, HAIR_THICKNESS_M));
+            if let Some(mesh) = head {
+                model.segments.push(Segment {
+                    name: HAIR_SEGMENT.into(),
+                    joint: model.joints.head,
+                    mesh,
+                    part: Part::Body,
+                });
+            }
+        }
         let tracks = tracks_from_gestures(&spec.gestures)?;
         let n = model.skeleton.len();
         let mut local = model.rest_pose();
@@ -160,30 +186,32 @@ impl Actor {
         let open = HandPose::from_shape(HandShape::Open);
         for side in Side::BOTH {
             model.set_hand(&mut local, side, &open);
+            let si = side.index();
+            let (sh, el) = (model.joints.shoulder[si], model.joints.elbow[si]);
+            let wr = model.joints.wrist[si];
+            (local[sh], local[el], local[wr]) = resting_arm(local[sh], side);
         }
         model
             .skeleton
             .forward(Affine3A::IDENTITY, &local, &mut world);
-        let mut rest_effectors = [[Vec3::ZERO; 2]; 2];
-        for side in Side::BOTH {
-            rest_effectors[side.index()] = [
-                model.palm_world(&world, side),
-                model.index_tip_world(&world, side),
-            ];
-        }
+        let rest = Side::BOTH.map(|side| RestArm::measure(&model, &world, side));
         let mut actor = Self {
             spec,
             model,
             tracks,
             local,
             world,
-            rest_effectors,
+            rest,
             floor_y,
             reached: [true; 2],
+            at_rest: [true; 2],
         };
         let mut tracks = std::mem::take(&mut actor.tracks);
         for side in Side::BOTH {
-            tracks[side.index()].limit_speed(|t, e| actor.rest_effector_at(side, e, t));
+            let rest = actor.rest[side.index()];
+            let tip_radius = rest.tip.distance(rest.palm);
+            tracks[side.index()]
+                .limit_speed(side, tip_radius, |t, e| actor.rest_effector_at(side, e, t));
         }
         actor.tracks = tracks;
         Ok(actor)
@@ -191,12 +219,8 @@ impl Actor {
 
     /// Where `effector` of the `side` hand is at rest at time `t` (camera frame, m).
     fn rest_effector_at(&self, side: Side, effector: Effector, t: f32) -> Vec3 {
-        let i = match effector {
-            Effector::Palm => 0,
-            Effector::IndexTip => 1,
-        };
         self.root_at(t)
-            .transform_point3(self.rest_effectors[side.index()][i])
+            .transform_point3(self.rest[side.index()].effector(effector))
     }
 
     /// Root (pelvis) frame at time `t`: position, heading, sway, walk.
@@ -257,19 +281,17 @@ impl Actor {
         for side in Side::BOTH {
             let si = side.index();
             let s = samples[si];
-            if s.from.is_none() && s.to.is_none() {
-                let (shoulder, elbow) = resting_arm(self.local[j.shoulder[si]], side);
-                (self.local[j.shoulder[si]], self.local[j.elbow[si]]) = (shoulder, elbow);
+            self.at_rest[si] = s.from.is_none() && s.to.is_none();
+            if self.at_rest[si] {
+                let (shoulder, elbow, wrist) = resting_arm(self.local[j.shoulder[si]], side);
+                self.local[j.shoulder[si]] = shoulder;
+                self.local[j.elbow[si]] = elbow;
+                self.local[j.wrist[si]] = wrist;
                 self.reached[si] = true;
                 continue;
             }
-            let rest_target = |e: Effector| {
-                let i = match e {
-                    Effector::Palm => 0,
-                    Effector::IndexTip => 1,
-                };
-                root.transform_point3(self.rest_effectors[si][i])
-            };
+            let rest = self.rest[si];
+            let rest_target = |e: Effector| root.transform_point3(rest.effector(e));
             let (from_effector, effector) = s.effectors;
             let from = s.from.unwrap_or(rest_target(from_effector));
             let to = s.to.unwrap_or(rest_target(effector));
@@ -283,10 +305,8 @@ impl Actor {
                         root_rot * Vec3::NEG_Y,
                     ),
                     Facing::PalmForward => (root_rot * Vec3::Y, root_rot * Vec3::Z),
-                    Facing::Rest => (
-                        root_rot * Vec3::NEG_Y,
-                        root_rot * Vec3::new(-side.sign(), 0.0, 0.0),
-                    ),
+                    Facing::Along => (reach_dir, root_rot * Vec3::NEG_Y),
+                    Facing::Rest => return root_rot * rest.hand,
                 };
                 hand_rotation(fingers, palm)
             };
@@ -303,7 +323,16 @@ impl Actor {
                 let wrist_to = to - q_to * offset(effector);
                 wrist_from.lerp(wrist_to, s.s) + q * offset(effector)
             };
-            let pole = root_rot * Vec3::new(side.sign() * 0.6, -1.0, -0.4);
+            // The elbow bends down, out and back; raising a hand from rest starts from the
+            // resting arm's own bend (and lowering one ends in it), so the arm does not jump
+            // on the first frame of a raise.
+            let pole = Vec3::new(side.sign() * 0.6, -1.0, -0.4);
+            let pole = root_rot
+                * match (s.from, s.to) {
+                    (None, Some(_)) => rest.elbow_bend.lerp(pole, s.s),
+                    (Some(_), None) => pole.lerp(rest.elbow_bend, s.s),
+                    _ => pole,
+                };
             self.reached[si] = m.reach(
                 &mut self.local,
                 &self.world,
@@ -323,11 +352,53 @@ impl Actor {
     }
 }
 
-/// A resting arm's shoulder and elbow rotations (a slight natural bend, no IK), from the
-/// shoulder's rotation without it.
-fn resting_arm(shoulder: Quat, side: Side) -> (Quat, Quat) {
+/// Where a resting arm is, in the root's frame (the person at the origin, facing +z):
+/// what a raise starts from and a lowering ends in.
+#[derive(Debug, Clone, Copy)]
+struct RestArm {
+    palm: Vec3,
+    tip: Vec3,
+    /// The hand's rotation.
+    hand: Quat,
+    /// The direction from the shoulder–wrist line to the elbow (the bend's pole).
+    elbow_bend: Vec3,
+}
+
+impl RestArm {
+    /// Reads the resting arm off `world`, the frames of the resting pose at the origin.
+    fn measure(model: &BodyModel, world: &[Affine3A], side: Side) -> Self {
+        let j = &model.joints;
+        let at = |joint: usize| Vec3::from(world[joint].translation);
+        let (shoulder, elbow, wrist) = (
+            at(j.shoulder[side.index()]),
+            at(j.elbow[side.index()]),
+            at(j.wrist[side.index()]),
+        );
+        let line = (wrist - shoulder).normalize_or(Vec3::NEG_Y);
+        let off_line = (elbow - shoulder) - line * (elbow - shoulder).dot(line);
+        Self {
+            palm: model.palm_world(world, side),
+            tip: model.index_tip_world(world, side),
+            hand: Quat::from_mat3a(&world[j.wrist[side.index()]].matrix3).normalize(),
+            elbow_bend: off_line.normalize_or(Vec3::new(side.sign(), -1.0, -0.4)),
+        }
+    }
+
+    fn effector(&self, e: Effector) -> Vec3 {
+        match e {
+            Effector::Palm => self.palm,
+            Effector::IndexTip => self.tip,
+        }
+    }
+}
+
+/// A resting arm's shoulder, elbow and wrist rotations (a slight natural bend, the palm
+/// turned in toward the thigh; no IK), from the shoulder's rotation without it. The hand's
+/// rotation here is what [`Facing::Rest`] means ([`RestArm`]).
+fn resting_arm(shoulder: Quat, side: Side) -> (Quat, Quat, Quat) {
     (
         shoulder * Quat::from_rotation_z(-side.sign() * 0.06),
         Quat::from_rotation_x(-0.15),
+        Quat::from_rotation_y(-side.sign() * std::f32::consts::FRAC_PI_2),
     )
 }

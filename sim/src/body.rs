@@ -592,6 +592,7 @@ impl BodyModel {
         let spine_rot = Quat::from_mat3(&Mat3::from(spine.matrix3));
         let shoulder_pos = spine.transform_point3(self.skeleton.joints[sh].offset);
         let wrist_target = target - hand_world * self.effector_in_wrist(local, side, effector);
+        let pole = elbow_behind(pole, wrist_target - shoulder_pos, spine_rot * Vec3::Z);
         let sol = two_bone(
             shoulder_pos,
             wrist_target,
@@ -609,6 +610,26 @@ impl BodyModel {
         local[wr] = self.skeleton.local_for_world(wr, q_el, hand_world);
         sol.reached
     }
+}
+
+/// The direction the elbow bends toward, from the wished-for `pole`, so that the elbow
+/// never comes out in front of the line from the shoulder to the wrist (`reach`, world) as
+/// seen along the body's `forward` (world): a person reaching forward and up drops the
+/// elbow under the arm, while "down" taken perpendicular to an upward reach would point
+/// forward and put the elbow in front of the hand. Returns a direction perpendicular to
+/// `reach` (what [`two_bone`] uses of its pole).
+fn elbow_behind(pole: Vec3, reach: Vec3, forward: Vec3) -> Vec3 {
+    let u = reach.normalize_or(Vec3::NEG_Y);
+    let perp = |d: Vec3| d - u * d.dot(u);
+    let v = perp(pole);
+    let ahead = v.dot(forward);
+    let back = perp(-forward);
+    let back_len = back.dot(-forward);
+    if ahead <= 0.0 || back_len < 1e-4 {
+        return v;
+    }
+    // Add as much of "backward" (perpendicular to the reach) as cancels the forward part.
+    v + back * (ahead / back_len)
 }
 
 /// A hand rotation (world) from the direction its fingers point and the direction its palm

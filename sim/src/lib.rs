@@ -12,6 +12,8 @@
 
 pub mod actor;
 pub mod body;
+pub mod clothing;
+pub mod furniture;
 pub mod hand;
 pub mod ik;
 pub mod mesh;

@@ -35,11 +35,13 @@ pub enum Material {
     Wood,
     /// Plastic or cardboard objects.
     Plastic,
+    /// Hair (dark by default).
+    Hair,
 }
 
 impl Material {
     /// Diffuse reflectance in the near infrared (about 850 nm), 0–1. Typical values, assumed:
-    /// skin 0.55 (light skin reflects 0.5–0.65 at 850 nm), white paint 0.8.
+    /// skin 0.55 (light skin reflects 0.5–0.65 at 850 nm), white paint 0.8, dark hair 0.1.
     pub fn albedo(self) -> f32 {
         match self {
             Material::Skin => 0.55,
@@ -48,6 +50,7 @@ impl Material {
             Material::Floor => 0.3,
             Material::Wood => 0.4,
             Material::Plastic => 0.6,
+            Material::Hair => 0.1,
         }
     }
 }

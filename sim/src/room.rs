@@ -1,4 +1,5 @@
-//! The room: back wall, floor, side walls, an optional desk and clutter.
+//! The room: back wall, floor, side walls, ceiling, an optional desk, clutter and furniture
+//! (by preset or placed, [`crate::furniture`]).
 //!
 //! The camera frame is the world frame (x right, y down, z forward), so the floor is the
 //! plane y = `camera_height_m` and the back wall the plane z = `wall_distance_m`.
@@ -7,6 +8,7 @@ use glam::{Affine3A, Vec3};
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::furniture::{FurnitureKind, FurnitureSpec};
 use crate::mesh::Mesh;
 use crate::objects::Material;
 use crate::SimError;
@@ -70,6 +72,87 @@ pub struct RoomSpec {
     /// Whether the room has a ceiling (white, as the walls).
     #[serde(default)]
     pub ceiling: bool,
+    /// Furniture laid out by a preset ([`RoomPreset`]), before `furniture`.
+    #[serde(default)]
+    pub preset: RoomPreset,
+    /// Furniture placed freely.
+    #[serde(default)]
+    pub furniture: Vec<FurnitureSpec>,
+}
+
+/// A furnished room: furniture laid out along the back wall, clear of where a user stands
+/// (in front of the camera's axis, up to 1.2 m before the back wall).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoomPreset {
+    /// Walls and floor only (and the desk and clutter, when asked for).
+    #[default]
+    Empty,
+    /// A desk with a monitor and a chair on the left, a shelf of books and a door on the
+    /// right, a waste box by the desk.
+    Office,
+    /// A sofa and a low table on the left, a TV on a cabinet on the right, a shelf by the
+    /// left wall, a partition wall on the right.
+    LivingRoom,
+}
+
+impl RoomPreset {
+    /// The preset's furniture for a room `width_m` wide with its back wall at `wall_m`.
+    pub fn furniture(self, width_m: f32, wall_m: f32) -> Vec<FurnitureSpec> {
+        use FurnitureKind as K;
+        let hw = width_m / 2.0;
+        // Keeps a piece `w` wide inside the side walls.
+        let x_in = |x: f32, w: f32| x.clamp(-hw + w / 2.0, (hw - w / 2.0).max(-hw + w / 2.0));
+        let piece = |kind: K, x: f32, z: f32| {
+            let w = kind.default_size()[0];
+            FurnitureSpec::at(kind, x_in(x, w), z)
+        };
+        let sized = |kind: K, x: f32, z: f32, size: [f32; 3]| FurnitureSpec {
+            size_m: Some(size),
+            ..FurnitureSpec::at(kind, x_in(x, size[0]), z)
+        };
+        match self {
+            RoomPreset::Empty => Vec::new(),
+            RoomPreset::Office => {
+                let desk = sized(K::Table, -1.3, wall_m - 0.4, [1.4, 0.74, 0.7]);
+                let [dx, _] = desk.position_m;
+                vec![
+                    desk,
+                    FurnitureSpec {
+                        elevation_m: 0.74,
+                        ..FurnitureSpec::at(K::Monitor, dx + 0.1, wall_m - 0.55)
+                    },
+                    FurnitureSpec {
+                        yaw_deg: 200.0,
+                        ..FurnitureSpec::at(K::Chair, dx + 0.25, wall_m - 1.0)
+                    },
+                    sized(K::Box, dx - 0.55, wall_m - 1.0, [0.3, 0.35, 0.3]),
+                    piece(K::Shelf, 1.4, wall_m - 0.18),
+                    piece(K::Door, 0.35, wall_m - 0.02),
+                ]
+            }
+            RoomPreset::LivingRoom => {
+                let right = x_in(1.4, 1.2);
+                vec![
+                    piece(K::Sofa, -0.9, wall_m - 0.46),
+                    sized(K::Table, -1.2, wall_m - 1.35, [1.0, 0.42, 0.55]),
+                    FurnitureSpec {
+                        albedo: Some(0.35),
+                        ..sized(K::Box, right, wall_m - 0.23, [1.2, 0.5, 0.45])
+                    },
+                    FurnitureSpec {
+                        elevation_m: 0.5,
+                        ..sized(K::Monitor, right, wall_m - 0.3, [1.0, 0.65, 0.25])
+                    },
+                    piece(K::Shelf, -hw + 0.45, wall_m - 1.3),
+                    FurnitureSpec {
+                        yaw_deg: 90.0,
+                        ..sized(K::Wall, hw - 0.4, wall_m - 1.6, [1.4, 2.3, 0.1])
+                    },
+                ]
+            }
+        }
+    }
 }
 
 fn room_height() -> f32 {
@@ -101,6 +184,8 @@ impl Default for RoomSpec {
             wall_albedo: None,
             height_m: room_height(),
             ceiling: false,
+            preset: RoomPreset::Empty,
+            furniture: Vec::new(),
         }
     }
 }
@@ -114,6 +199,8 @@ pub struct RoomPiece {
     pub mesh: Mesh,
     /// Surface material.
     pub material: Material,
+    /// Its reflectance, when not the material's (or the walls') default.
+    pub albedo: Option<f32>,
 }
 
 impl RoomSpec {
@@ -143,6 +230,16 @@ impl RoomSpec {
         if let Some(a) = self.wall_albedo {
             chk("wall_albedo", a, 0.0, 1.0)?;
         }
+        if self.furniture.len() > 256 {
+            return Err(SimError::invalid(
+                "room.furniture",
+                self.furniture.len(),
+                "at most 256 pieces",
+            ));
+        }
+        for (i, f) in self.furniture.iter().enumerate() {
+            f.validate(i)?;
+        }
         if self.clutter > 64 {
             return Err(SimError::invalid(
                 "room.clutter",
@@ -168,6 +265,7 @@ impl RoomSpec {
                     Vec3::new(0.0, self.height_m, 0.0),
                 ),
                 material: Material::Wall,
+                albedo: None,
             },
             RoomPiece {
                 name: "floor".into(),
@@ -177,6 +275,7 @@ impl RoomSpec {
                     Vec3::new(2.0 * hw, 0.0, 0.0),
                 ),
                 material: Material::Floor,
+                albedo: None,
             },
         ];
         if self.ceiling {
@@ -189,6 +288,7 @@ impl RoomSpec {
                     Vec3::new(0.0, 0.0, zw + 0.5),
                 ),
                 material: Material::Wall,
+                albedo: None,
             });
         }
         if self.side_walls {
@@ -201,6 +301,7 @@ impl RoomSpec {
                         Vec3::new(0.0, 0.0, zw + 0.5),
                     ),
                     material: Material::Wall,
+                    albedo: None,
                 });
             }
         }
@@ -227,6 +328,7 @@ impl RoomSpec {
                 name: "desk".into(),
                 mesh: m,
                 material: Material::Wood,
+                albedo: None,
             });
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x726f_6f6d);
@@ -251,6 +353,17 @@ impl RoomSpec {
                 name: format!("clutter{i}"),
                 mesh: m,
                 material: Material::Plastic,
+                albedo: None,
+            });
+        }
+        let preset = self.preset.furniture(self.width_m, self.wall_distance_m);
+        for (i, f) in preset.iter().chain(&self.furniture).enumerate() {
+            let (material, albedo) = f.surface();
+            out.push(RoomPiece {
+                name: format!("{}{i}", f.kind.name()),
+                mesh: f.mesh(floor_y),
+                material,
+                albedo: Some(albedo),
             });
         }
         out

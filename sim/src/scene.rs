@@ -101,9 +101,12 @@ impl Scene {
                     name: piece.name,
                     label: Label::Background,
                     material: piece.material,
-                    albedo: match piece.material {
-                        Material::Wall => spec.room.wall_albedo.unwrap_or(Material::Wall.albedo()),
-                        m => m.albedo(),
+                    albedo: match (piece.albedo, piece.material) {
+                        (Some(a), _) => a,
+                        (None, Material::Wall) => {
+                            spec.room.wall_albedo.unwrap_or(Material::Wall.albedo())
+                        }
+                        (None, m) => m.albedo(),
                     },
                 },
                 &mut meshes,
@@ -127,21 +130,15 @@ impl Scene {
                     },
                     _ => Label::Body,
                 };
-                let material = match (s.part, s.name.as_str()) {
-                    (Part::Hand(_), _) => Material::Skin,
-                    (_, n) if n.contains("arm") || n == "head" || n == "neck" => Material::Skin,
-                    _ => Material::Cloth,
-                };
+                let skin = a.skin_albedo.unwrap_or(Material::Skin.albedo());
+                let (material, albedo) = a.clothing.dress(&s.name, skin);
                 add(
                     s.mesh.clone(),
                     ObjectInfo {
                         name: format!("person{i}/{}", s.name),
                         label,
                         material,
-                        albedo: match material {
-                            Material::Skin => a.skin_albedo.unwrap_or(Material::Skin.albedo()),
-                            m => m.albedo(),
-                        },
+                        albedo,
                     },
                     &mut meshes,
                     &mut objects,

@@ -9,10 +9,10 @@
 //! [`Gesture`]s expand into keys: a tap pushes the fingertip through a point and back, a
 //! flick moves faster than 2 m/s, and so on. Each gesture starts from wherever the hand was.
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::body::{Effector, Side};
+use crate::body::{hand_rotation, Effector, Side};
 use crate::hand::HandShape;
 use crate::SimError;
 
@@ -64,8 +64,27 @@ pub enum Facing {
     Forward,
     /// Fingers up, palm toward the front: a "stop" or push.
     PalmForward,
-    /// Hanging by the side: fingers down, palm toward the thigh.
+    /// Hanging by the side: fingers down, palm toward the thigh, as the resting arm holds
+    /// it.
     Rest,
+    /// Fingers along the arm's reach (from the shoulder to the target), palm down: reaching
+    /// out for something.
+    Along,
+}
+
+impl Facing {
+    /// The hand's rotation for this facing in the person's own frame (x to their left, y
+    /// up, z forward), with the reach taken straight ahead: what the speed limit measures
+    /// a turn of the hand by.
+    pub fn nominal(self, side: Side) -> Quat {
+        let (fingers, palm) = match self {
+            Facing::Forward => (Vec3::Z, Vec3::NEG_Y),
+            Facing::PalmForward => (Vec3::Y, Vec3::Z),
+            Facing::Rest => (Vec3::NEG_Y, Vec3::new(-side.sign(), 0.0, 0.0)),
+            Facing::Along => (Vec3::new(side.sign(), 0.0, 1.0).normalize(), Vec3::NEG_Y),
+        };
+        hand_rotation(fingers, palm)
+    }
 }
 
 /// One keyframe of a hand.
@@ -130,7 +149,17 @@ impl HandTrack {
     ///
     /// `rest_at(t, effector)` is where the hand's `effector` is at rest at time `t` (camera
     /// frame, m), so raising a hand from rest and lowering it are held to the same speed.
-    pub fn limit_speed(&mut self, rest_at: impl Fn(f32, Effector) -> Vec3) {
+    ///
+    /// A move that turns the hand while it places the palm swings the fingertip round the
+    /// palm too: the way counted is the placed point's plus the turn's angle (between the
+    /// facings' nominal rotations, [`Facing::nominal`]) times `tip_radius_m`, the distance
+    /// from the palm's centre to the fingertip. A fingertip placed by the IK does not swing.
+    pub fn limit_speed(
+        &mut self,
+        side: Side,
+        tip_radius_m: f32,
+        rest_at: impl Fn(f32, Effector) -> Vec3,
+    ) {
         let mut delay = 0.0;
         for i in 1..self.keys.len() {
             let (a, b) = (self.keys[i - 1], self.keys[i]);
@@ -144,7 +173,14 @@ impl HandTrack {
             let Some(peak) = b.ease.peak_rate() else {
                 continue;
             };
-            let needed = from.distance(to) * peak / MAX_FINGERTIP_SPEED_MPS;
+            let palm_placed = a.effector == Effector::Palm && b.effector == Effector::Palm;
+            let swing = if palm_placed {
+                let turn = a.facing.nominal(side).angle_between(b.facing.nominal(side));
+                turn * tip_radius_m
+            } else {
+                0.0
+            };
+            let needed = (from.distance(to) + swing) * peak / MAX_FINGERTIP_SPEED_MPS;
             let span = self.keys[i].t - self.keys[i - 1].t;
             if span < needed {
                 self.keys[i].t += needed - span;
@@ -322,9 +358,51 @@ pub enum Gesture {
         #[serde(default = "default_rest_s")]
         duration_s: f32,
     },
+    /// Wave: the open palm, facing the camera, at `at` (the palm's centre), swung from side to
+    /// side by `amplitude_m` either way, `waves` times (out and back is one).
+    Wave {
+        /// Which hand.
+        hand: Side,
+        /// Where the palm waves about (camera frame, m).
+        at: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// How long the waving lasts, s.
+        duration_s: f32,
+        /// How many times the hand swings out and back.
+        #[serde(default = "default_waves")]
+        waves: f32,
+        /// How far the palm swings to either side, m.
+        #[serde(default = "default_wave_amplitude")]
+        amplitude_m: f32,
+    },
+    /// Reach: the palm out to `at`, the fingers along the arm (a hand reaching sideways for
+    /// something), held there for `duration_s`.
+    Reach {
+        /// Which hand.
+        hand: Side,
+        /// Where the palm's centre goes (camera frame, m).
+        at: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// How long it stays, s.
+        duration_s: f32,
+    },
+    /// Open palm: the open hand held up at `at` (the palm's centre), its palm toward the
+    /// camera, still ("stop", or showing the hand).
+    OpenPalm {
+        /// Which hand.
+        hand: Side,
+        /// Where the palm's centre is (camera frame, m).
+        at: [f32; 3],
+        /// Start time, s.
+        start_s: f32,
+        /// How long it stays, s.
+        duration_s: f32,
+    },
 }
 
-/// Most turns a circle gesture makes.
+/// Most turns a circle gesture makes, and most waves a wave makes.
 pub const MAX_TURNS: f32 = 100.0;
 
 fn default_tap_s() -> f32 {
@@ -347,6 +425,12 @@ fn default_rest_s() -> f32 {
 }
 fn default_shape_s() -> f32 {
     0.3
+}
+fn default_waves() -> f32 {
+    3.0
+}
+fn default_wave_amplitude() -> f32 {
+    0.1
 }
 
 /// Time a hand takes to come up from rest to a gesture's first point, s.
@@ -373,7 +457,10 @@ impl Gesture {
             | Gesture::Flick { hand, .. }
             | Gesture::Push { hand, .. }
             | Gesture::Shape { hand, .. }
-            | Gesture::Rest { hand, .. } => *hand,
+            | Gesture::Rest { hand, .. }
+            | Gesture::Wave { hand, .. }
+            | Gesture::Reach { hand, .. }
+            | Gesture::OpenPalm { hand, .. } => *hand,
         }
     }
 
@@ -388,7 +475,10 @@ impl Gesture {
             | Gesture::Flick { start_s, .. }
             | Gesture::Push { start_s, .. }
             | Gesture::Shape { start_s, .. }
-            | Gesture::Rest { start_s, .. } => *start_s,
+            | Gesture::Rest { start_s, .. }
+            | Gesture::Wave { start_s, .. }
+            | Gesture::Reach { start_s, .. }
+            | Gesture::OpenPalm { start_s, .. } => *start_s,
         }
     }
 
@@ -398,7 +488,10 @@ impl Gesture {
             Gesture::Tap { at, .. }
             | Gesture::Hold { at, .. }
             | Gesture::Hover { at, .. }
-            | Gesture::Push { at, .. } => vec![*at],
+            | Gesture::Push { at, .. }
+            | Gesture::Wave { at, .. }
+            | Gesture::Reach { at, .. }
+            | Gesture::OpenPalm { at, .. } => vec![*at],
             Gesture::Swipe { from, to, .. } | Gesture::Flick { from, to, .. } => vec![*from, *to],
             Gesture::Circle { center, .. } => vec![*center],
             Gesture::Shape { .. } | Gesture::Rest { .. } => vec![],
@@ -451,7 +544,30 @@ impl Gesture {
             | Gesture::Hover { duration_s, .. }
             | Gesture::Push { duration_s, .. }
             | Gesture::Shape { duration_s, .. }
-            | Gesture::Rest { duration_s, .. } => pos("duration_s", *duration_s),
+            | Gesture::Rest { duration_s, .. }
+            | Gesture::Reach { duration_s, .. }
+            | Gesture::OpenPalm { duration_s, .. } => pos("duration_s", *duration_s),
+            Gesture::Wave {
+                duration_s,
+                waves,
+                amplitude_m,
+                ..
+            } => {
+                pos("duration_s", *duration_s)?;
+                pos("waves", *waves)?;
+                pos("amplitude_m", *amplitude_m)?;
+                if *waves > MAX_TURNS {
+                    return bad("waves", waves.to_string(), format!("at most {MAX_TURNS}"));
+                }
+                if *amplitude_m > 0.5 {
+                    return bad(
+                        "amplitude_m",
+                        amplitude_m.to_string(),
+                        "at most 0.5 m (a wave, not a walk)".into(),
+                    );
+                }
+                Ok(())
+            }
             Gesture::Circle {
                 duration_s,
                 radius_m,
@@ -505,6 +621,15 @@ impl Gesture {
             shape,
             facing: Facing::Forward,
             ease,
+        };
+        // The open palm placed at a point, turned as `facing` says.
+        let palm = |t: f32, target: Vec3, facing: Facing| HandKey {
+            t,
+            target: Some(target),
+            effector: Effector::Palm,
+            shape: HandShape::Open,
+            facing,
+            ease: Ease::InOut,
         };
         let t0 = self.start_s();
         // Coming up from rest: add a rest key before the first point.
@@ -629,6 +754,40 @@ impl Gesture {
                     ..prev
                 });
             }
+            Gesture::Wave {
+                at,
+                duration_s,
+                waves,
+                amplitude_m,
+                ..
+            } => {
+                let c = v(at);
+                lead_in(track, palm(t0, c, Facing::PalmForward));
+                // Out to one side and to the other per wave, then back to the middle.
+                let swings = (2.0 * waves).round().max(1.0) as usize;
+                for k in 1..=swings {
+                    let side = if k % 2 == 1 { 1.0 } else { -1.0 };
+                    let t = t0 + duration_s * k as f32 / (swings + 1) as f32;
+                    track.push(palm(
+                        t,
+                        c + Vec3::X * side * amplitude_m,
+                        Facing::PalmForward,
+                    ));
+                }
+                track.push(palm(t0 + duration_s, c, Facing::PalmForward));
+            }
+            Gesture::Reach { at, duration_s, .. } | Gesture::OpenPalm { at, duration_s, .. } => {
+                let facing = if matches!(self, Gesture::Reach { .. }) {
+                    Facing::Along
+                } else {
+                    Facing::PalmForward
+                };
+                lead_in(track, palm(t0, v(at), facing));
+                track.push(HandKey {
+                    ease: Ease::Linear,
+                    ..palm(t0 + duration_s, v(at), facing)
+                });
+            }
             Gesture::Rest { duration_s, .. } => {
                 if let Some(prev) = track.last_before(t0).copied() {
                     track.push(HandKey { t: t0, ..prev });
@@ -701,7 +860,7 @@ mod tests {
         assert_eq!(zs, [1.0, 1.0, 0.92, 0.92]);
         // 0.5 m from the hover's end to the hold, asked in no time: slowed to 2 m/s at the
         // peak of the eased move, the hold kept as long as it was.
-        right.limit_speed(|_, _| Vec3::ZERO);
+        right.limit_speed(Side::Right, 0.1, |_, _| Vec3::ZERO);
         let t: Vec<f32> = right.keys().iter().map(|k| k.t).collect();
         let needed = 0.5f32.hypot(0.08) * 1.5 / MAX_FINGERTIP_SPEED_MPS;
         assert!((t[3] - t[2] - needed).abs() < 1e-4, "{t:?}");

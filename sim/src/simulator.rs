@@ -496,6 +496,7 @@ impl Simulator {
                     .map(|p| p.signed_distance(tip))
                     .collect(),
                 reached: user.reached[side.index()],
+                at_rest: user.at_rest[side.index()],
             });
         }
     }
@@ -585,6 +586,7 @@ pub fn reference_config() -> SimConfig {
                 sway_m: 0.01,
                 walk: None,
                 skin_albedo: None,
+                clothing: Default::default(),
                 gestures: vec![
                     Gesture::Tap {
                         hand: Side::Right,

@@ -78,6 +78,10 @@ pub struct HandTruth {
     pub plane_distance_m: Vec<f32>,
     /// Whether the arm could reach its scripted target this frame.
     pub reached: bool,
+    /// Whether the hand hangs at rest by the side this frame (its script holds it there;
+    /// not while it is raised or lowered). Recordings from before this field read false.
+    #[serde(default)]
+    pub at_rest: bool,
 }
 
 /// Ground truth for one frame.

@@ -191,6 +191,7 @@ fn person_in_front_of_wall() -> Vec<ActorSpec> {
         walk: None,
         gestures: vec![],
         skin_albedo: None,
+        clothing: Default::default(),
     }]
 }
 

@@ -35,6 +35,7 @@ fn scene_spec(x: f32, z: f32, yaw: f32, l: [f32; 3], r: [f32; 3], height: f32) -
             sway_m: 0.01,
             walk: None,
             skin_albedo: None,
+            clothing: Default::default(),
             gestures: vec![
                 Gesture::Hold {
                     hand: Side::Left,
@@ -235,6 +236,7 @@ fn hand_shapes_and_a_second_person_render_as_parry_says() {
         yaw_deg: 0.0,
         sway_m: 0.0,
         skin_albedo: None,
+        clothing: Default::default(),
         walk: Some(vts_sim::actor::WalkSpec {
             to_m: [1.5, 2.4],
             start_s: 0.0,
