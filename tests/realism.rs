@@ -221,8 +221,15 @@ fn the_mirror_scenarios_against_the_real_frames() {
             continue;
         };
         if case.starts_with("adi") {
-            let fray = goals.iter().find(|(n, _)| n.starts_with("edge fray"));
-            assert_eq!(fray.map(|g| g.1), Some(true), "{case}: fray within 1 px");
+            // The goals the ADI mirror meets today are held: its edge fray, and its noise
+            // slope (the preset's noise was read off this frame's plane-fit noise by band).
+            for (goal, what) in [
+                ("edge fray", "fray within 1 px"),
+                ("noise slope", "slope within 20 %"),
+            ] {
+                let met = goals.iter().find(|(n, _)| n.starts_with(goal));
+                assert_eq!(met.map(|g| g.1), Some(true), "{case}: {what}");
+            }
         }
         // The goals not met yet (issue 16), seen on the terminal.
         for (name, _) in goals.iter().filter(|g| !g.1) {

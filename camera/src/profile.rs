@@ -274,6 +274,7 @@ impl SensorProfile {
                 "512x512 (1024x1024 ADSD3100 binned 2x2), 75 deg field of view, 16-bit mm depth: Analog Devices ADTF3175 data sheet and the ADI ToF SDK's short-range mode".into(),
                 "z depth: the ADI SDK reports depth along the optical axis (assumed, as the adi-tof-wave annotations say)".into(),
                 "range 0.15-4.5 m, modulation 160 / 200 / 20 MHz, 30 fps, pinhole without distortion: assumed".into(),
+                "noise (the sensor model's signal): from the real frame ../shared/realdata/adi-tof-wave, its plane-fit noise by depth band (vts realism)".into(),
             ],
         }
     }

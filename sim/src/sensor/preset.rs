@@ -107,13 +107,17 @@ impl PresetPhysics {
                 p.radiometry.full_well_e = white_saturation(&p.radiometry, 0.15);
                 p
             }
-            // σ 10 mm at the range limit: assumed; no mask (the ADI frame is lit to its
+            // σ 5 mm at the range limit on the dark target, from the real frame: its 5×5
+            // plane-fit noise is 0.8, 1.6, 2.9 and 2.6 mm at 0.5–1, 1–1.5, 1.5–2 and
+            // 2–2.5 m, and this signal gives 1.0, 1.4, 3.7 and 2.7 mm on the scene that
+            // mirrors it (slope 1.07 mm/m against 1.21; 10 mm, the first guess, doubled
+            // it); no mask (the ADI frame is lit to its
             // corners); no flying-pixel filter: the real frame keeps its flying pixels
             // (13 % of the pixels within 3 px of a step lie between its sides, against 2 %
             // in the Azure Kinect's frame, which invalidates them).
             Preset::Adtf3175 => Self {
                 edge_filter: None,
-                ..Self::datasheet(&profile, 0.010, Illumination::Full)
+                ..Self::datasheet(&profile, 0.005, Illumination::Full)
             },
             // σ < 1 mm to 5.5 m (Basler blaze-101 data sheet, temporal noise), taken on an
             // albedo-0.9 target (assumed); farther it grows. The threshold and the full well
