@@ -363,16 +363,6 @@ impl Scenario {
                 if c >= h {
                     return err("touch_m", format!("touch_m = {c} is not nearer the camera than hover_m = {h}; expected touch_m < hover_m"));
                 }
-                if t.frame == PlaneFrame::Room {
-                    for p in self.planes() {
-                        if let Err(e) = p.validate() {
-                            return err(
-                                "frame",
-                                format!("frame = \"room\" with the [camera] pose: {e}"),
-                            );
-                        }
-                    }
-                }
             }
             (None, None, false) => {
                 if t.planes.len() != 2 {
@@ -389,20 +379,23 @@ impl Scenario {
                         return sim_err(e, "normal");
                     }
                 }
-                for p in self.planes() {
-                    if let Err(e) = p.validate() {
-                        return err(
-                            "frame",
-                            format!("frame = \"room\" with the [camera] pose: {e}"),
-                        );
-                    }
-                }
             }
             _ => {
                 return err(
                     "hover_m",
                     "expected either hover_m and touch_m, or two [[touch.planes]]".into(),
                 )
+            }
+        }
+        // Planes given in the room must still face away from the camera once turned.
+        if t.frame == PlaneFrame::Room {
+            for p in self.planes() {
+                if let Err(e) = p.validate() {
+                    return err(
+                        "frame",
+                        format!("frame = \"room\" with the [camera] pose: {e}"),
+                    );
+                }
             }
         }
         if let Some(ms) = self.sensor.phase_interval_ms {

@@ -39,6 +39,18 @@ pub enum FurnitureKind {
 }
 
 impl FurnitureKind {
+    /// Every kind.
+    pub const ALL: [FurnitureKind; 8] = [
+        FurnitureKind::Table,
+        FurnitureKind::Chair,
+        FurnitureKind::Shelf,
+        FurnitureKind::Door,
+        FurnitureKind::Monitor,
+        FurnitureKind::Sofa,
+        FurnitureKind::Wall,
+        FurnitureKind::Box,
+    ];
+
     /// Default size `[width x, height, depth z]`, m.
     pub fn default_size(self) -> [f32; 3] {
         match self {
@@ -331,16 +343,7 @@ mod tests {
 
     #[test]
     fn every_kind_stands_on_the_floor_within_its_size() {
-        for kind in [
-            FurnitureKind::Table,
-            FurnitureKind::Chair,
-            FurnitureKind::Shelf,
-            FurnitureKind::Door,
-            FurnitureKind::Monitor,
-            FurnitureKind::Sofa,
-            FurnitureKind::Wall,
-            FurnitureKind::Box,
-        ] {
+        for kind in FurnitureKind::ALL {
             let f = FurnitureSpec::at(kind, 0.5, 2.0);
             let (lo, hi) = f.mesh(1.3).bounds().expect("a mesh");
             let s = f.size();
