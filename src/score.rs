@@ -4,14 +4,16 @@
 //! outputs for the same frames and the tracker's settings, and returns [`Metrics`].
 //!
 //! Definitions:
-//! - A truth hand is *visible* when at least `min_visible_px` of its pixels and its fingertip
-//!   are in view, and *scored* when it is also raised: not hanging at rest (the truth's
-//!   `at_rest`) and its fingertip nearer than `raised_m` behind the hover plane. The tracker's measured hands are matched to the
-//!   visible truth hands each frame by the least total 3D fingertip distance within `gate_mm`.
-//!   A match with a scored hand is a true positive; a match with a visible hand that is not
-//!   raised (a hand at rest, say) counts neither way, and so does an unmatched measured hand
-//!   within 2.5 gates of such a hand's fingertip or palm; any other unmatched measured hand
-//!   is a false positive; an unmatched scored hand a miss.
+//! - A truth hand is *visible* when at least `min_visible_px` of its pixels are in view and
+//!   its fingertip is inside the image, and *scored* when its fingertip is also not hidden
+//!   (the truth's `fingertip_visible`) and the hand is raised: not hanging at rest (the
+//!   truth's `at_rest`) and its fingertip nearer than `raised_m` behind the hover plane. The
+//!   tracker's measured hands are matched to the visible truth hands each frame by the least
+//!   total 3D fingertip distance within `gate_mm`. A match with a scored hand is a true
+//!   positive; a match with a visible hand that is not scored (a hand at rest, say, or one
+//!   whose fingertip its own palm hides) counts neither way, and so does an unmatched
+//!   measured hand within 2.5 gates of such a hand's fingertip or palm; any other unmatched
+//!   measured hand is a false positive; an unmatched scored hand a miss.
 //! - Position errors (raw = the measured fingertip, filtered = the pointer) over true
 //!   positives, in mm (3D) and px: RMSE, median, 95th percentile.
 //! - MOTA = 1 − (misses + false positives + id switches) / scored hands; MOTP = mean 3D
@@ -39,7 +41,7 @@
 //!   `t` and the truth at `t − s`, over frames where the truth moves faster than `fast_mps`.
 
 use serde::{Deserialize, Serialize};
-use vts_sim::{Side as TruthSide, Truth};
+use vts_sim::{HandTruth, Side as TruthSide, Truth};
 use vts_tracker::assoc::{assign, MAX};
 use vts_tracker::touch::ScreenMap;
 use vts_tracker::{EventKind, Output, Side as TrackerSide, TrackerConfig};
@@ -247,12 +249,13 @@ pub fn score(
         let visible: Vec<_> = t
             .hands
             .iter()
-            .filter(|h| {
-                h.visible_pixels >= cfg.min_visible_px
-                    && h.fingertip_visible
-                    && h.fingertip_px.is_some()
-            })
+            .filter(|h| h.visible_pixels >= cfg.min_visible_px && h.fingertip_px.is_some())
             .collect();
+        let scored = |th: &HandTruth| {
+            th.fingertip_visible
+                && !th.at_rest
+                && hover.signed_distance(mm(th.fingertip_m)) < cfg.raised_m * 1000.0
+        };
         let measured: Vec<_> = o
             .hands
             .iter()
@@ -271,8 +274,7 @@ pub fn score(
         let a = assign(&cost, visible.len().min(MAX), measured.len());
         let mut taken = vec![false; measured.len()];
         for (ti, th) in visible.iter().take(MAX).enumerate() {
-            let scored =
-                !th.at_rest && hover.signed_distance(mm(th.fingertip_m)) < cfg.raised_m * 1000.0;
+            let scored = scored(th);
             match a[ti] {
                 Some(mi) => {
                     taken[mi] = true;
@@ -315,11 +317,12 @@ pub fn score(
                 }
             }
         }
-        // A measured hand near a visible hand that is not raised (a hand at rest, or one on
-        // its way up) is that hand, not a false positive, though it is not scored either.
+        // A measured hand near a visible hand that is not scored (a hand at rest, one on its
+        // way up, one with its fingertip hidden) is that hand, not a false positive, though it
+        // is not scored either.
         let near_unscored = |p: [f32; 3]| {
             visible.iter().any(|th| {
-                (th.at_rest || hover.signed_distance(mm(th.fingertip_m)) >= cfg.raised_m * 1000.0)
+                !scored(th)
                     && [th.fingertip_m, th.palm_m]
                         .iter()
                         .any(|q| dist3(p, mm(*q)) <= 2.5 * cfg.gate_mm as f64)
@@ -396,33 +399,39 @@ fn side_index_of(s: TrackerSide) -> usize {
 /// A truth fingertip crossing the touch plane: down (through it) or up (back out).
 #[derive(Debug, Clone, Copy)]
 struct Crossing {
+    /// The first frame on the new side.
     frame: u64,
     side: usize,
     down: bool,
+    /// Where the fingertip met the plane: linear between the frames either side (a hand
+    /// sweeping in moves several cm a frame along the plane).
     fingertip_mm: [f32; 3],
 }
 
 /// Every truth crossing of the touch plane, in frame order.
 fn truth_crossings(truth: &[Truth]) -> Vec<Crossing> {
     let mut out = vec![];
-    let mut prev: [Option<f32>; 2] = [None; 2];
+    // Each side's last distance to the touch plane (m) and fingertip (mm).
+    let mut prev: [Option<(f32, [f32; 3])>; 2] = [None; 2];
     for (fi, t) in truth.iter().enumerate() {
         for h in &t.hands {
             let s = side_index(h.side);
             let Some(&d) = h.plane_distance_m.get(1) else {
                 continue;
             };
-            if let Some(p) = prev[s] {
+            let tip = mm(h.fingertip_m);
+            if let Some((p, prev_tip)) = prev[s] {
                 if (p >= 0.0) != (d >= 0.0) {
+                    let f = p / (p - d);
                     out.push(Crossing {
                         frame: fi as u64,
                         side: s,
                         down: d < 0.0,
-                        fingertip_mm: mm(h.fingertip_m),
+                        fingertip_mm: [0, 1, 2].map(|a| prev_tip[a] + f * (tip[a] - prev_tip[a])),
                     });
                 }
             }
-            prev[s] = Some(d);
+            prev[s] = Some((d, tip));
         }
     }
     out

@@ -20,6 +20,10 @@ use crate::{Side, SimError};
 /// with more cores runs its frames in parallel instead).
 pub const MAX_THREADS: usize = 256;
 
+/// How far from the fingertip (along its ray) a hit on its own hand still shows the tip,
+/// and a hit on anything else no longer hides it, m.
+const TIP_VISIBLE_M: f32 = 0.015;
+
 /// Everything the simulator needs.
 #[derive(Debug, Clone)]
 pub struct SimConfig {
@@ -469,15 +473,19 @@ impl Simulator {
                     && u < grid.width() as f32 - 0.5
                     && v < grid.height() as f32 - 0.5
             });
-            // Visible when the ray toward the fingertip first meets this hand near the tip.
+            // Visible when nothing is in front of the fingertip: the ray toward it first meets
+            // this hand near the tip, or nothing before it. The tip is on the finger's
+            // outline, so a ray aimed at it can graze past the finger seen side on (an open
+            // palm facing the camera) and meet the wall: that tip is in plain view.
             let fingertip_visible = in_image
                 && tip.length() > 1e-3
                 && self
                     .caster
                     .cast_ray(Vec3::ZERO, tip.normalize())
-                    .is_some_and(|h| {
-                        objects[h.object as usize].label == label
-                            && (h.distance - tip.length()).abs() < 0.015
+                    .is_none_or(|h| {
+                        let own = objects[h.object as usize].label == label;
+                        h.distance > tip.length() + TIP_VISIBLE_M
+                            || own && h.distance > tip.length() - TIP_VISIBLE_M
                     });
             truth.hands.push(HandTruth {
                 side,

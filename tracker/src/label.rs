@@ -26,6 +26,8 @@ pub struct Component {
     pub syy: f64,
     /// Σxy.
     pub sxy: f64,
+    /// The mask value its pixels hold (the depth-step segmenter's region number).
+    pub value: u8,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -152,6 +154,7 @@ impl Labeller {
             if self.label_of_root[root] == 0 {
                 self.components.push(Component {
                     bbox: [u32::MAX, u32::MAX, 0, 0],
+                    value: self.runs[i].value,
                     ..Component::default()
                 });
                 self.label_of_root[root] = self.components.len() as u32;

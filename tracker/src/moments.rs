@@ -5,11 +5,19 @@
 //! - orientation of the major axis, `½·atan2(2μ11, μ20 − μ02)`, radians from the image's
 //!   +x axis toward +y;
 //! - area in pixels and in mm² (each pixel `(z/fx)·(z/fy)`);
-//! - fingertip: the component's point nearest the touch plane (smallest signed distance),
-//!   refined as the mean of its pixels within `tip_band_mm` of that distance (its pixel
-//!   position), moved along the plane's normal to the mean distance of the band's nearest
-//!   half (at most 4 pixels: the apex of the fingertip's dome, where the band's mean lies
-//!   up to 10 mm behind it); its 3D point (mm).
+//! - fingertip: the hand's distal end, by a [`TipCriterion`]: when the segmentation knows
+//!   where the hand goes on into its wrist, the point farthest from there (3D); otherwise
+//!   the point nearest the touch plane (smallest signed distance). Either way it is refined
+//!   as the mean of the pixels within `tip_band_mm` of the best value (its pixel position),
+//!   moved along the criterion's gradient to the mean value of the band's nearest half (at
+//!   most 4 pixels: the apex of the fingertip's dome, where the band's mean lies up to
+//!   10 mm behind it); its 3D point (mm).
+//!
+//! Nearest the plane is the fingertip of a hand pointing at the plane, but not of an open
+//! palm facing the camera: a palm tilted back by a few degrees puts its heel nearest, 5–10 cm
+//! from the fingertips (a wave). Farthest from the wrist is the fingertip either way: a hand
+//! is 17–21 cm from wrist crease to the middle fingertip (ANSUR II 2012, 5th–95th
+//! percentiles) and every other point of it is nearer the wrist.
 
 use crate::geometry::PixelRays;
 use crate::image::{DepthImage, Image};
@@ -22,6 +30,43 @@ const MAX_ROWS: usize = 1024;
 
 /// Nearest pixels whose mean signed distance is the fingertip's apex.
 const TIP_DEPTH_SAMPLES: usize = 4;
+
+/// What the fingertip is the best point of (the smallest value).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TipCriterion {
+    /// The signed distance to the touch plane, mm.
+    NearestPlane,
+    /// Minus the 3D distance from the wrist (where the hand goes on into its forearm),
+    /// camera frame, mm.
+    FarthestFrom([f32; 3]),
+}
+
+impl TipCriterion {
+    /// The criterion's value at `p` (camera frame, mm): smaller is more the fingertip.
+    #[inline]
+    fn value(&self, touch: &Plane, p: [f32; 3]) -> f32 {
+        match *self {
+            Self::NearestPlane => touch.signed_distance(p),
+            Self::FarthestFrom(w) => -distance(p, w),
+        }
+    }
+
+    /// The unit direction at `p` in which the value grows.
+    fn gradient(&self, touch: &Plane, p: [f32; 3]) -> [f32; 3] {
+        match *self {
+            Self::NearestPlane => touch.normal,
+            Self::FarthestFrom(w) => {
+                let r = distance(p, w).max(1e-3);
+                [0, 1, 2].map(|a| (w[a] - p[a]) / r)
+            }
+        }
+    }
+}
+
+/// 3D distance, mm.
+fn distance(a: [f32; 3], b: [f32; 3]) -> f32 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
 
 /// Keeps the `N` smallest values seen in `smallest`, in increasing order.
 fn insert_smallest<const N: usize>(smallest: &mut [f32; N], v: f32) {
@@ -61,7 +106,8 @@ pub struct Blob {
     pub bbox_px: [u32; 4],
 }
 
-/// Measures component `label` (1-based, `c` its statistics).
+/// Measures component `label` (1-based, `c` its statistics), its fingertip by `tip`.
+#[allow(clippy::too_many_arguments)]
 pub fn measure(
     label: u32,
     c: &Component,
@@ -69,6 +115,7 @@ pub fn measure(
     depth: &DepthImage,
     rays: &PixelRays,
     touch: &Plane,
+    tip: TipCriterion,
     tip_band_mm: f32,
 ) -> Blob {
     let n = c.area.max(1) as f64;
@@ -79,12 +126,12 @@ pub fn measure(
     let orientation = 0.5 * (2.0 * mu11).atan2(mu20 - mu02);
     let [x0, y0, x1, y1] = c.bbox.map(|v| v as usize);
     let mut best = f32::INFINITY;
-    // The smallest signed distances, in order.
+    // The smallest values of the tip criterion, in order.
     let mut smallest = [f32::INFINITY; TIP_DEPTH_SAMPLES];
     let (mut sum_z, mut count, mut area_mm2) = (0.0f64, 0u32, 0.0f64);
     let mut nearest = u16::MAX;
     let k = rays.mm_per_px(1.0) as f64;
-    // Each row's smallest distance: the band's pass visits only the rows that reach it.
+    // Each row's smallest value: the band's pass visits only the rows that reach it.
     let mut row_best = [f32::INFINITY; MAX_ROWS];
     for y in y0..=y1 {
         let (lr, dr) = (&labels.row(y)[x0..=x1], &depth.row(y)[x0..=x1]);
@@ -93,7 +140,7 @@ pub fn measure(
             if l != label || z == 0 {
                 continue;
             }
-            let s = touch.signed_distance(rays.point_mm(x0 + i, y, z as f32));
+            let s = tip.value(touch, rays.point_mm(x0 + i, y, z as f32));
             rb = rb.min(s);
             insert_smallest(&mut smallest, s);
             sum_z += z as f64;
@@ -125,7 +172,7 @@ pub fn measure(
                 continue;
             }
             let p = rays.point_mm(x0 + i, y, z as f32);
-            if touch.signed_distance(p) <= best + tip_band_mm {
+            if tip.value(touch, p) <= best + tip_band_mm {
                 tu += (x0 + i) as f64;
                 tv += y as f64;
                 for a in 0..3 {
@@ -138,14 +185,15 @@ pub fn measure(
     let tn = tn.max(1) as f64;
     let centroid_px = [cx as f32, cy as f32];
     // The band's mean lies behind the fingertip's apex (the band takes in the sides of the
-    // fingertip's dome and of the finger): it is moved along the normal to the mean
-    // distance of the band's nearest half, at most `TIP_DEPTH_SAMPLES` pixels (more
+    // fingertip's dome and of the finger): it is moved along the criterion's gradient to
+    // the mean value of the band's nearest half, at most `TIP_DEPTH_SAMPLES` pixels (more
     // average the noise, fewer keep to the apex).
     let band_mean = tp.map(|v| (v / tn) as f32);
     let n_near = (tn as usize).div_ceil(2).min(TIP_DEPTH_SAMPLES);
     let apex = smallest[..n_near].iter().sum::<f32>() / n_near as f32;
-    let lift = touch.signed_distance(band_mean) - apex;
-    let tip_mm = [0, 1, 2].map(|a| band_mean[a] - touch.normal[a] * lift);
+    let lift = tip.value(touch, band_mean) - apex;
+    let up = tip.gradient(touch, band_mean);
+    let tip_mm = [0, 1, 2].map(|a| band_mean[a] - up[a] * lift);
     Blob {
         label,
         area_px: c.area,

@@ -9,7 +9,10 @@
 //! out noise; that is not noise). The touch-down position is the pointer's position at the
 //! last frame the fingertip was still `pre_push_mm` in front of the touch plane (from a
 //! short history), so a click lands where the finger pointed before the push moved it.
-//!
+//! That holds for a push, which goes mostly along the plane's normal: when the pointer
+//! moved farther along the plane than toward it since then (a hand sweeping in through
+//! the plane), the touch lands where the fingertip crossed the plane (interpolated between
+//! the frames either side).
 //!
 //! Where a touch lands on the screen is [`crate::screen`]'s job.
 
@@ -169,6 +172,9 @@ impl TouchTracker {
             _ => f32::NEG_INFINITY,
         };
         let decisive = cfg.decisive_sd > 0.0 && beyond > cfg.decisive_sd * sd_mm;
+        self.history[self.head] = (d_touch, pointer_px, pointer_mm);
+        self.head = (self.head + 1) % HISTORY;
+        self.len = (self.len + 1).min(HISTORY);
         let mut out = TouchStep::Move(self.state);
         if target == self.state {
             self.pending_frames = 0;
@@ -184,7 +190,7 @@ impl TouchTracker {
                 self.state = target;
                 self.pending_frames = 0;
                 out = if target == TouchState::Touch {
-                    let (px, mm) = self.before_push(cfg).unwrap_or((pointer_px, pointer_mm));
+                    let (px, mm) = self.down_position(cfg).unwrap_or((pointer_px, pointer_mm));
                     self.down_at = Some((t, px, mm));
                     TouchStep::Down { px, mm }
                 } else if was == TouchState::Touch {
@@ -199,24 +205,49 @@ impl TouchTracker {
                 };
             }
         }
-        self.history[self.head] = (d_touch, pointer_px, pointer_mm);
-        self.head = (self.head + 1) % HISTORY;
-        self.len = (self.len + 1).min(HISTORY);
         out
     }
 
-    /// The newest history entry still `pre_push_mm` in front of the touch plane, else the
-    /// oldest.
-    fn before_push(&self, cfg: &TouchConfig) -> Option<([f32; 2], [f32; 3])> {
-        let mut oldest = None;
+    /// Where the touch that begins now lands (the history holds this frame): the pointer
+    /// before the push, or where the fingertip crossed the plane when the hand came in
+    /// along it (see the module's documentation); the oldest frame held when the history
+    /// holds no crossing (the hand was found beyond the plane).
+    fn down_position(&self, cfg: &TouchConfig) -> Option<([f32; 2], [f32; 3])> {
+        let entry = |k: usize| self.history[(self.head + HISTORY - k) % HISTORY];
+        let mut crossing = None;
+        let mut before = None;
         for k in 1..=self.len {
-            let (d, px, mm) = self.history[(self.head + HISTORY - k) % HISTORY];
-            if d >= cfg.pre_push_mm {
-                return Some((px, mm));
+            let (d, px, mm) = entry(k);
+            if crossing.is_none() && d >= 0.0 && k > 1 {
+                // Linear between this frame and the next (the first beyond the plane).
+                let (dn, pxn, mmn) = entry(k - 1);
+                let f = d / (d - dn).max(f32::MIN_POSITIVE);
+                crossing = Some((
+                    [0, 1].map(|a| px[a] + f * (pxn[a] - px[a])),
+                    [0, 1, 2].map(|a| mm[a] + f * (mmn[a] - mm[a])),
+                ));
             }
-            oldest = Some((px, mm));
+            if d >= cfg.pre_push_mm {
+                before = Some((d, px, mm));
+                break;
+            }
         }
-        oldest
+        let Some(cross) = crossing else {
+            return Some((entry(self.len).1, entry(self.len).2));
+        };
+        let Some((d, px, mm)) = before else {
+            return Some(cross);
+        };
+        // How far the pointer went along the plane from before the push to the crossing.
+        let moved = [0, 1, 2].map(|a| cross.1[a] - mm[a]);
+        let n = cfg.touch.normal;
+        let along_n = moved[0] * n[0] + moved[1] * n[1] + moved[2] * n[2];
+        let lateral = [0, 1, 2]
+            .map(|a| (moved[a] - along_n * n[a]).powi(2))
+            .iter()
+            .sum::<f32>()
+            .sqrt();
+        Some(if lateral <= d { (px, mm) } else { cross })
     }
 
     /// The hand was lost: true when a touch ended with it (without a click).

@@ -17,7 +17,7 @@ use crate::image::{DepthImage, Image};
 use crate::keying::{Key, KeyStats};
 use crate::label::Labeller;
 use crate::median::Median;
-use crate::moments::{measure, Blob};
+use crate::moments::{measure, Blob, TipCriterion};
 use crate::reflectivity::Reflectivity;
 use crate::screen::ScreenMap;
 use crate::segment::{DepthStep, SegmentMethod, SegmentStats, SurfaceBand, XDepth};
@@ -28,7 +28,7 @@ use crate::TrackerError;
 /// A hand's measurement in this frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Measured {
-    /// Fingertip (the hand's point nearest the touch plane), pixels.
+    /// Fingertip (the hand's distal end, see [`crate::moments`]), pixels.
     pub tip_px: [f32; 2],
     /// Fingertip, camera frame, mm.
     pub tip_mm: [f32; 3],
@@ -293,6 +293,12 @@ impl Tracker {
             {
                 continue;
             }
+            // The fingertip is the hand's distal end where the segmentation knows its wrist.
+            let tip = match self.cfg.segmentation {
+                SegmentMethod::DepthStep => s.depth_step.wrist(c.value),
+                _ => None,
+            }
+            .map_or(TipCriterion::NearestPlane, TipCriterion::FarthestFrom);
             let b = measure(
                 i as u32 + 1,
                 c,
@@ -300,6 +306,7 @@ impl Tracker {
                 &s.filtered,
                 &self.rays,
                 &self.cfg.touch.touch,
+                tip,
                 self.cfg.tip_band_mm,
             );
             if self.cfg.segmentation == SegmentMethod::SurfaceBand

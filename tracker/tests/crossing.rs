@@ -57,17 +57,18 @@ fn tips(frame: &DepthFrame, max_hands: usize) -> Vec<[f32; 2]> {
 fn a_hand_against_the_other_hands_forearm_is_found() {
     let found = tips(&crossing(true), 3);
     assert_eq!(found.len(), 2, "hands A and B, not A's forearm: {found:?}");
-    // B's fingertip near column 100, A's near 239 (the drawn boxes' nearest columns; the
-    // tip is the mean of the pixels within `tip_band_mm` of the nearest, 8 px in).
-    assert!((found[0][0] - 108.0).abs() < 4.0, "{found:?}");
-    assert!((found[1][0] - 231.0).abs() < 4.0, "{found:?}");
+    // B's fingertip at column 100, A's at 239 (the drawn boxes' ends farthest from their
+    // forearms; the tip is the mean of the pixels within `tip_band_mm` of the farthest,
+    // 15 mm along the hand: 3 px in).
+    assert!((found[0][0] - 103.0).abs() < 4.0, "{found:?}");
+    assert!((found[1][0] - 236.0).abs() < 4.0, "{found:?}");
 }
 
 #[test]
 fn a_lone_hand_with_its_forearm_is_one_hand() {
     let found = tips(&crossing(false), 3);
     assert_eq!(found.len(), 1, "{found:?}");
-    assert!((found[0][0] - 231.0).abs() < 4.0, "{found:?}");
+    assert!((found[0][0] - 236.0).abs() < 4.0, "{found:?}");
 }
 
 /// Hand A as in [`crossing`], its forearm held sideways: nearest midway along it (1.03 m,
@@ -90,5 +91,5 @@ fn a_forearm_that_meets_the_hand_far_from_its_nearest_point_is_not_a_hand() {
     // a distal end.
     let found = tips(&sideways_forearm(), 3);
     assert_eq!(found.len(), 1, "{found:?}");
-    assert!((found[0][0] - 231.0).abs() < 4.0, "{found:?}");
+    assert!((found[0][0] - 236.0).abs() < 4.0, "{found:?}");
 }

@@ -315,3 +315,29 @@ fn a_crossing_far_beyond_the_noise_touches_at_once() {
     let marginal = [1000.0, 1000.0, 1000.0, 942.0, 942.0, 942.0];
     assert_eq!(first_down(&drive_sd(&marginal, 2.0)), Some(4));
 }
+
+/// Drives a touch tracker with a fingertip moving `lateral_mm` a frame along the touch
+/// plane and 20 mm a frame toward it, from 1010 mm; returns the touch-down's 3D point.
+fn down_moving_along(lateral_mm: f32) -> [f32; 3] {
+    let cfg = touch_cfg();
+    let mut t = TouchTracker::default();
+    for i in 0..12 {
+        let p = [lateral_mm * i as f32, 0.0, 1010.0 - 20.0 * i as f32];
+        if let TouchStep::Down { mm, .. } = t.step(&cfg, i as f64 / 30.0, (p, 1.0), [0.0; 2], p) {
+            return mm;
+        }
+    }
+    panic!("no touch down");
+}
+
+#[test]
+fn a_hand_sweeping_in_touches_where_it_crossed_a_push_where_it_pointed() {
+    // The fingertip crosses the plane (950 mm) at frame 3, x = 3·lateral.
+    // Sweeping in, 50 mm a frame along the plane for 20 mm toward it: where it crossed.
+    let swept = down_moving_along(50.0);
+    assert!((swept[0] - 150.0).abs() < 1.0, "{swept:?}");
+    assert!((swept[2] - 950.0).abs() < 1.0, "{swept:?}");
+    // A push drifting 5 mm a frame: the last frame 30 mm in front (990 mm, frame 1).
+    let pushed = down_moving_along(5.0);
+    assert_eq!(pushed, [5.0, 0.0, 990.0]);
+}

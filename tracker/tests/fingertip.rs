@@ -90,3 +90,43 @@ fn the_fingertip_depth_is_its_apex_not_the_mean_of_the_band() {
         "tip depth {z}, apex {TIP_MM}"
     );
 }
+
+#[test]
+fn an_open_palm_tilted_back_has_its_fingertip_at_the_fingers_not_the_heel() {
+    // A body at 1.4 m; an open hand facing the camera, fingers up: 90 mm broad, 170 mm from
+    // the heel of the palm (at 1000 mm, its nearest point) to the fingertips (tilted back
+    // to 1030 mm), and below it the forearm, 60 mm broad, going down and back.
+    let k = common::intrinsics(W, H);
+    let px = |mm: f32, z: f32| mm * k.fx / z;
+    let (cx, heel_y) = (160.0, 140.0);
+    let tip_y = heel_y - px(170.0, 1015.0);
+    let mut v = vec![0u16; (W * H) as usize];
+    for y in 0..H {
+        for x in 0..W {
+            let (fx, fy) = (x as f32, y as f32);
+            let i = (y * W + x) as usize;
+            if (60..260).contains(&x) && y > 48 {
+                v[i] = 1400;
+            }
+            let up = (heel_y - fy) / (heel_y - tip_y); // 0 at the heel, 1 at the tips
+            if (0.0..=1.0).contains(&up) && (fx - cx).abs() <= px(45.0, 1000.0) {
+                v[i] = (1000.0 + 30.0 * up) as u16;
+            }
+            let down = (fy - heel_y) / px(100.0, 1000.0);
+            if down > 0.0 && down < 2.5 && (fx - cx).abs() <= px(30.0, 1000.0) {
+                v[i] = (1000.0 + 60.0 * down) as u16;
+            }
+        }
+    }
+    let frame = DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
+        .expect("frame");
+    let found = tips(&frame);
+    assert_eq!(found.len(), 1, "one hand: {found:?}");
+    let (tip, z) = found[0];
+    // Nearest the camera is the heel, 170 mm (about 66 px) below the fingertips.
+    assert!(
+        (tip[0] - cx).abs() < 3.0 && (tip[1] - tip_y).abs() < 3.0,
+        "tip {tip:?}, the fingertips at ({cx}, {tip_y})"
+    );
+    assert!((z - 1030.0).abs() < 8.0, "tip depth {z}");
+}

@@ -111,6 +111,12 @@ fn add_onward(onward: &mut [f32; 3], d: [f32; 2]) {
     onward[2] += a.max(b) + 0.4 * a.min(b);
 }
 
+/// Adds the point `p` to the sums `at[..3]` and counts it in `at[3]`.
+fn add_point(at: &mut [f32; 4], p: [f32; 3]) {
+    (0..3).for_each(|a| at[a] += p[a]);
+    at[3] += 1.0;
+}
+
 /// Squared 3D distance, mm².
 fn distance2(a: [f32; 3], b: [f32; 3]) -> f32 {
     (0..3).map(|i| (a[i] - b[i]).powi(2)).sum()
@@ -218,6 +224,10 @@ pub struct DepthStep {
     fragments: Vec<u32>,
     /// The kept regions' seeds (their nearest points), camera frame, mm.
     kept_seeds: Vec<[f32; 3]>,
+    /// The kept regions' wrists (see [`DepthStep::wrist`]).
+    kept_wrists: Vec<Option<[f32; 3]>>,
+    /// The wrist of the region grown last.
+    grown_wrist: Option<[f32; 3]>,
     /// Chamfer distances over the bounding box of the region being measured.
     runs: Vec<u16>,
     /// The key's far limit this frame, mm.
@@ -279,11 +289,13 @@ impl DepthStep {
         }
         self.kept.clear();
         self.kept_seeds.clear();
+        self.kept_wrists.clear();
         self.fragments.clear();
         // Worst cases, once: a warm tracker never allocates here.
         self.kept.reserve(attempts_for(max_hands) + max_hands);
         self.fragments.reserve(attempts_for(max_hands) + max_hands);
         self.kept_seeds.reserve(max_hands);
+        self.kept_wrists.reserve(max_hands);
         self.region.clear();
         self.region.reserve(w * h);
         self.seeds.clear();
@@ -569,10 +581,23 @@ impl DepthStep {
             )
     }
 
+    /// Where hand number `n` (its mask value) of the last frame goes on into its forearm:
+    /// the mean of the samples beyond its border that the band or the extent cut off (and
+    /// of its contacts with a kept hand's arm, for a hand lying against one), camera frame,
+    /// mm. `None` when nothing was cut, or the cuts lie all round it rather than on one
+    /// side (no one direction is the wrist's).
+    pub fn wrist(&self, n: u8) -> Option<[f32; 3]> {
+        self.kept_wrists
+            .get((n as usize).checked_sub(1)?)
+            .copied()
+            .flatten()
+    }
+
     /// Records the region just grown as hand number `n`, seeded at `seed_mm`.
     fn keep(&mut self, seed_mm: [f32; 3], n: u32, mask: &mut Image<u8>) {
         self.kept.push(self.next_stamp);
         self.kept_seeds.push(seed_mm);
+        self.kept_wrists.push(self.grown_wrist);
         let data = mask.data_mut();
         for &p in &self.region {
             data[p as usize] = n as u8;
@@ -695,6 +720,10 @@ impl DepthStep {
         let mut contact = 0u32;
         let mut contact_min2 = f32::MAX;
         let mut onward = [0.0f32; 3];
+        // Sums of the 3D points (and their count) where the surface goes on: cut off, and
+        // in contact with a kept hand.
+        let (mut cut_at, mut contact_at) = ([0.0f32; 4], [0.0f32; 4]);
+        self.grown_wrist = None;
         let mut area = 0.0f32;
         let mm_per_px2 = {
             let k = rays.mm_per_px(1.0);
@@ -744,6 +773,7 @@ impl DepthStep {
                         + (zp - seed_z as f32).powi(2);
                     contact_min2 = contact_min2.min(r2);
                     add_onward(&mut onward, [c[0] - sp[0], c[1] - sp[1]]);
+                    add_point(&mut contact_at, rays.point_mm(x, y, zp));
                     continue;
                 }
                 let zq = d[q] as f32;
@@ -771,6 +801,7 @@ impl DepthStep {
                     if zq > far || dx * dx + dy * dy > extent2 {
                         cut += 1;
                         add_onward(&mut onward, [dx, dy]);
+                        add_point(&mut cut_at, rays.point_mm(qx, qy, zq));
                         continue;
                     }
                 }
@@ -790,6 +821,10 @@ impl DepthStep {
         let distal = joins && contact_min2 >= DISTAL_MM * DISTAL_MM && one_sided;
         if distal {
             cut += contact;
+            (0..4).for_each(|a| cut_at[a] += contact_at[a]);
+        }
+        if one_sided && cut_at[3] > 0.0 {
+            self.grown_wrist = Some([0, 1, 2].map(|a| cut_at[a] / cut_at[3]));
         }
         let border = (clean + cut + occluded + edge).max(1) as f32;
         let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
