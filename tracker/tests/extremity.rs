@@ -160,6 +160,47 @@ fn the_hand_is_found_when_nothing_is_measured_around_the_person() {
 }
 
 #[test]
+fn an_open_hand_on_a_thin_wrist_is_found_when_nothing_is_measured_around_it() {
+    // As above, the hand's fingers spread (four fingers 90 mm long, 16 mm apart, and a
+    // thumb) at the end of a wrist 55 mm broad: the outline is long and the wrist a small
+    // part of it (under a tenth), but the wrist is as broad as ever.
+    let x0 = 60.0;
+    let mut v = person_samples(x0, Arm::None, 0);
+    let ay = 15.0 + px(170.0) + px(60.0) + px(30.0);
+    let torso_end = x0 + px(380.0);
+    let b = |mm: f32| px(mm) as u32;
+    fill_box(
+        &mut v,
+        (torso_end as u32, ay as u32),
+        (b(560.0), b(110.0)),
+        Z as u16,
+    );
+    let wrist_x = torso_end as u32 + b(560.0);
+    let wrist_y = ay as u32 + b(27.0);
+    fill_box(&mut v, (wrist_x, wrist_y), (b(60.0), b(55.0)), Z as u16);
+    let palm_x = wrist_x + b(60.0);
+    let palm_y = wrist_y - b(20.0);
+    fill_box(&mut v, (palm_x, palm_y), (b(90.0), b(95.0)), Z as u16);
+    for f in 0..4 {
+        let y = palm_y + f * b(34.0) - b(5.0);
+        fill_box(&mut v, (palm_x + b(90.0), y), (b(90.0), b(18.0)), Z as u16);
+    }
+    fill_box(
+        &mut v,
+        (palm_x + b(10.0), palm_y - b(60.0)),
+        (b(22.0), b(60.0)),
+        Z as u16,
+    );
+    let found = hands(&frame(v));
+    assert_eq!(found.len(), 1, "hands at {found:?}");
+    let c = found[0];
+    assert!(
+        c[0] > palm_x as f32 - px(60.0) && c[0] < palm_x as f32 + px(200.0),
+        "centroid {c:?}, palm from x = {palm_x}"
+    );
+}
+
+#[test]
 fn the_same_person_without_the_arm_has_no_hand() {
     // The head is an extremity too: 170 mm is no hand.
     assert_eq!(

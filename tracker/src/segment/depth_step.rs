@@ -34,8 +34,8 @@
 //! clean. When the nearest seeds leave hands to find, seeds at the geodesic extremities of
 //! depth-continuous surfaces ([`super::extremity`]) are grown the same way and held to
 //! more: no edge on the image's border, at most `max_invalid` of the border on samples
-//! the camera measured nothing at unless a tenth of it is a wrist (cut by the band or the
-//! extent: the hand goes on into the forearm), no larger than an open hand, not more than
+//! the camera measured nothing at unless a wrist's breadth of it is cut by the band or
+//! the extent (the hand goes on into the forearm), no larger than an open hand, not more than
 //! half a chest depth behind the body, and not within a forearm behind a kept hand.
 //!
 //! A region smaller than a hand but otherwise one, of at least `MIN_FINGERTIP_PX` pixels,
@@ -61,10 +61,17 @@ use crate::TrackerError;
 /// 95th percentiles of men).
 const ARM_MM: f32 = 480.0;
 
-/// Least part of the border of a hand found at an extremity, bordered by dropout, that
-/// the band or the extent cut (its wrist): a hand at the end of a limb goes on into the
-/// forearm; a fragment of a surface broken up by dropout ends all round.
-const MIN_WRIST: f32 = 0.1;
+/// Least length of the border of a hand found at an extremity, bordered by pixels the
+/// camera measured nothing at, that the band or the extent cut (its wrist), mm: a hand at
+/// the end of a limb goes on into the forearm; a fragment of a surface broken up by dropout,
+/// or a piece of the body that ends all round, does not. Half the breadth of a small wrist
+/// (5th percentile of women, 5 cm: ANSUR II 2012), so a forearm half hidden still counts.
+/// On the real SR305 frames a chin parted from the neck by dropout (`30.png`) has 0 mm
+/// and a shoulder beside the hand held in front of it (`110.png`) 6 mm; the hands the
+/// library finds at extremities have 44 mm or more (1st percentile 53, median 80), the real
+/// ADI hand 201 mm. (A fraction of the border, as this was, also rejects an open hand at a
+/// range-gated camera's dark corner: its spread fingers make the border long.)
+const MIN_WRIST_MM: f32 = 25.0;
 
 /// Largest area of a hand found at an extremity, mm²: the palm with the fingers is about
 /// 0.8 % of the body's surface (Rossiter et al. 1996, "How big is a hand?", Burns 22),
@@ -725,10 +732,8 @@ impl DepthStep {
         let (mut cut_at, mut contact_at) = ([0.0f32; 4], [0.0f32; 4]);
         self.grown_wrist = None;
         let mut area = 0.0f32;
-        let mm_per_px2 = {
-            let k = rays.mm_per_px(1.0);
-            k * k
-        };
+        let mm_per_px = rays.mm_per_px(1.0);
+        let mm_per_px2 = mm_per_px * mm_per_px;
         self.region.clear();
         self.region.push(seed);
         self.stamp[seed as usize] = stamp;
@@ -840,8 +845,10 @@ impl DepthStep {
         if area < cfg.min_area_mm2 {
             return Verdict::Small;
         }
+        // The wrist's length: cut edges, a pixel each at the seed's depth.
+        let wrist_mm = cut as f32 * mm_per_px * seed_z as f32;
         if occluded as f32 > cfg.max_occluded * border
-            || invalid as f32 > max_invalid * border && (cut as f32) < MIN_WRIST * border
+            || invalid as f32 > max_invalid * border && wrist_mm < MIN_WRIST_MM
             || self.could_be_thick(cfg, rays, far)
                 && self.thickness_mm(depth, rays) > cfg.max_thickness_mm
         {
