@@ -321,3 +321,46 @@ fn lag_is_the_shift_that_best_aligns_the_pointer_with_the_truth() {
     let half = lagging(1.5).lag_frames.unwrap_or(0.0);
     assert!((half - 1.5).abs() < 0.05, "{half}");
 }
+
+#[test]
+fn a_hand_with_its_fingertip_hidden_is_neither_scored_nor_a_false_positive() {
+    // Raised (1.0 m, in front of the hover plane), its pixels in view, its fingertip hidden
+    // (its own palm in front of it, say): the tracker's hand on it counts neither way.
+    let tip = [0.0, 20.0, 1000.0];
+    let mut hidden = th(Side::Left, tip, [160.0, 120.0]);
+    hidden.fingertip_visible = false;
+    let t: Vec<_> = (0..3).map(|i| truth(i, vec![hidden.clone()])).collect();
+    let o: Vec<_> = (0..3)
+        .map(|i| {
+            let h = hand(1, [10.0, 40.0, 1010.0], [162.0, 124.0], [162.0, 124.0]);
+            output(i, vec![h], vec![])
+        })
+        .collect();
+    let m = run(&t, &o);
+    assert_eq!((m.truth_hands, m.false_positives, m.misses), (0, 0, 0));
+    // With its fingertip in view the same hand is a true positive.
+    let t: Vec<_> = (0..3)
+        .map(|i| truth(i, vec![th(Side::Left, tip, [160.0, 120.0])]))
+        .collect();
+    let m = run(&t, &o);
+    assert_eq!((m.truth_hands, m.matched, m.false_positives), (3, 3, 0));
+}
+
+#[test]
+fn a_touch_down_is_where_the_truth_fingertip_crossed_the_plane() {
+    // Sweeping in: 60 mm a frame along x and 20 mm toward the camera; the touch plane
+    // (950 mm) is crossed a quarter of the way from frame 4 (955 mm) to frame 5 (935 mm),
+    // at x = 4·60 + 15 = 255 mm (the user's x: −255).
+    let t: Vec<_> = (0..20)
+        .map(|i| {
+            let tip = [60.0 * i as f32, 20.0, 1035.0 - 20.0 * i as f32];
+            truth(i, vec![th(Side::Right, tip, [200.0, 130.0])])
+        })
+        .collect();
+    let mut o: Vec<_> = (0..20).map(|i| output(i, vec![], vec![])).collect();
+    o[5].events.push(down(5, [-255.0, 20.0]));
+    let m = run(&t, &o);
+    assert_eq!(m.touch_matched, 1);
+    let err = m.touch_position_error_mm.unwrap_or(f64::NAN);
+    assert!(err < 1e-3, "position error {err} mm");
+}
