@@ -6,6 +6,29 @@
 
 use vts_camera::Intrinsics;
 
+/// Dot product of two 3D vectors.
+pub(crate) fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `v` less its component along the unit vector `n` (its part in the plane normal to `n`).
+pub(crate) fn reject(v: [f32; 3], n: [f32; 3]) -> [f32; 3] {
+    let d = dot(v, n);
+    [v[0] - d * n[0], v[1] - d * n[1], v[2] - d * n[2]]
+}
+
+/// `v` scaled to unit length (a zero vector stays near zero).
+pub(crate) fn unit(v: [f32; 3]) -> [f32; 3] {
+    let l = dot(v, v).sqrt().max(1e-12);
+    [v[0] / l, v[1] / l, v[2] / l]
+}
+
+/// Squared distance between two 3D points.
+pub(crate) fn distance2(a: [f32; 3], b: [f32; 3]) -> f32 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    dot(d, d)
+}
+
 /// The rays of every pixel of a `width × height` camera.
 #[derive(Debug, Clone, Default)]
 pub struct PixelRays {

@@ -19,7 +19,7 @@
 //! is 17–21 cm from wrist crease to the middle fingertip (ANSUR II 2012, 5th–95th
 //! percentiles) and every other point of it is nearer the wrist.
 
-use crate::geometry::PixelRays;
+use crate::geometry::{distance2, PixelRays};
 use crate::image::{DepthImage, Image};
 use crate::label::Component;
 use crate::plane::Plane;
@@ -47,7 +47,7 @@ impl TipCriterion {
     fn value(&self, touch: &Plane, p: [f32; 3]) -> f32 {
         match *self {
             Self::NearestPlane => touch.signed_distance(p),
-            Self::FarthestFrom(w) => -distance(p, w),
+            Self::FarthestFrom(w) => -distance2(p, w).sqrt(),
         }
     }
 
@@ -56,16 +56,11 @@ impl TipCriterion {
         match *self {
             Self::NearestPlane => touch.normal,
             Self::FarthestFrom(w) => {
-                let r = distance(p, w).max(1e-3);
+                let r = distance2(p, w).sqrt().max(1e-3);
                 [0, 1, 2].map(|a| (w[a] - p[a]) / r)
             }
         }
     }
-}
-
-/// 3D distance, mm.
-fn distance(a: [f32; 3], b: [f32; 3]) -> f32 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 /// Keeps the `N` smallest values seen in `smallest`, in increasing order.

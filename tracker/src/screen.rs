@@ -10,6 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::{dot, reject, unit};
 use crate::plane::Plane;
 use crate::touch::TouchConfig;
 
@@ -43,20 +44,6 @@ pub struct ScreenMap {
     right: [f32; 3],
     down: [f32; 3],
     size_mm: [f32; 2],
-}
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn reject(v: [f32; 3], n: [f32; 3]) -> [f32; 3] {
-    let d = dot(v, n);
-    [v[0] - d * n[0], v[1] - d * n[1], v[2] - d * n[2]]
-}
-
-fn unit(v: [f32; 3]) -> [f32; 3] {
-    let l = dot(v, v).sqrt().max(1e-12);
-    [v[0] / l, v[1] / l, v[2] / l]
 }
 
 impl ScreenMap {

@@ -18,6 +18,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::{dot, reject};
 use crate::plane::Plane;
 pub use crate::screen::{ScreenConfig, ScreenMap};
 
@@ -190,7 +191,7 @@ impl TouchTracker {
                 self.state = target;
                 self.pending_frames = 0;
                 out = if target == TouchState::Touch {
-                    let (px, mm) = self.down_position(cfg).unwrap_or((pointer_px, pointer_mm));
+                    let (px, mm) = self.down_position(cfg);
                     self.down_at = Some((t, px, mm));
                     TouchStep::Down { px, mm }
                 } else if was == TouchState::Touch {
@@ -212,7 +213,7 @@ impl TouchTracker {
     /// before the push, or where the fingertip crossed the plane when the hand came in
     /// along it (see the module's documentation); the oldest frame held when the history
     /// holds no crossing (the hand was found beyond the plane).
-    fn down_position(&self, cfg: &TouchConfig) -> Option<([f32; 2], [f32; 3])> {
+    fn down_position(&self, cfg: &TouchConfig) -> ([f32; 2], [f32; 3]) {
         let entry = |k: usize| self.history[(self.head + HISTORY - k) % HISTORY];
         let mut crossing = None;
         let mut before = None;
@@ -233,21 +234,20 @@ impl TouchTracker {
             }
         }
         let Some(cross) = crossing else {
-            return Some((entry(self.len).1, entry(self.len).2));
+            let (_, px, mm) = entry(self.len);
+            return (px, mm);
         };
         let Some((d, px, mm)) = before else {
-            return Some(cross);
+            return cross;
         };
         // How far the pointer went along the plane from before the push to the crossing.
         let moved = [0, 1, 2].map(|a| cross.1[a] - mm[a]);
-        let n = cfg.touch.normal;
-        let along_n = moved[0] * n[0] + moved[1] * n[1] + moved[2] * n[2];
-        let lateral = [0, 1, 2]
-            .map(|a| (moved[a] - along_n * n[a]).powi(2))
-            .iter()
-            .sum::<f32>()
-            .sqrt();
-        Some(if lateral <= d { (px, mm) } else { cross })
+        let lateral = reject(moved, cfg.touch.normal);
+        if dot(lateral, lateral).sqrt() <= d {
+            (px, mm)
+        } else {
+            cross
+        }
     }
 
     /// The hand was lost: true when a touch ended with it (without a click).

@@ -51,7 +51,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{lower_median_in, SegmentStats};
-use crate::geometry::PixelRays;
+use crate::geometry::{distance2, PixelRays};
 use crate::image::{neighbours4, DepthImage, Image};
 use crate::keying::KeyStats;
 use crate::reflectivity::Light;
@@ -122,11 +122,6 @@ fn add_onward(onward: &mut [f32; 3], d: [f32; 2]) {
 fn add_point(at: &mut [f32; 4], p: [f32; 3]) {
     (0..3).for_each(|a| at[a] += p[a]);
     at[3] += 1.0;
-}
-
-/// Squared 3D distance, mm².
-fn distance2(a: [f32; 3], b: [f32; 3]) -> f32 {
-    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum()
 }
 
 /// Whether a point `p` is more than half a band behind the kept hand's seed `k` and within
