@@ -360,14 +360,9 @@ impl Tracker {
             .mark_hidden(&self.cfg, blobs, &cands[..n_cands], &taken);
         let fresh = (0..blobs.len()).filter(|&mi| !taken[mi]).count();
         self.tracks.retire(&self.cfg, fresh, &mut sink);
-        self.tracks.spawn(
-            &self.cfg,
-            blobs,
-            &taken,
-            self.scratch.key.mean_x,
-            &self.screen,
-        );
-        self.tracks.confirm(&self.cfg, &mut sink);
+        self.tracks.spawn(&self.cfg, blobs, &taken, &self.screen);
+        self.tracks
+            .confirm(&self.cfg, self.scratch.key.mean_x, &mut sink);
         for tr in self.tracks.iter_mut().filter(|tr| tr.confirmed) {
             let hand = hand_step(&self.cfg, &self.rays, &self.screen, tr, blobs, &mut sink);
             out.hands.push(hand);

@@ -23,7 +23,7 @@ use crate::touch::TouchTracker;
 pub struct Track {
     /// Stable id (from 1).
     pub id: u32,
-    /// The user's hand it is, fixed at spawn.
+    /// The user's hand it is, settled at confirmation and kept.
     pub side: Side,
     /// The fingertip's image position.
     pub filter: PointFilter,
@@ -197,31 +197,20 @@ impl Tracks {
         self.list.retain(|t| !expired(t));
     }
 
-    /// New tentative tracks for measurements nobody took, while there is room. The user
-    /// faces the camera, so a hand on the image's right of `body_x` (the keyed body's mean
-    /// column) is their left; a side a live track holds goes to the other hand.
+    /// New tentative tracks for measurements nobody took, while there is room. Their side
+    /// is settled when they are confirmed ([`Tracks::confirm`]).
     pub fn spawn(
         &mut self,
         cfg: &TrackerConfig,
         blobs: &[Blob],
         taken: &[bool; MAX],
-        body_x: f32,
         screen: &ScreenMap,
     ) {
         for (mi, b) in blobs.iter().enumerate() {
             if taken[mi] || self.list.len() >= cfg.max_hands {
                 continue;
             }
-            let by_position = if b.tip_px[0] > body_x {
-                Side::Left
-            } else {
-                Side::Right
-            };
-            let side = if self.list.iter().any(|t| t.side == by_position) {
-                other(by_position)
-            } else {
-                by_position
-            };
+            let side = Side::Right;
             let id = self.next_id;
             self.next_id += 1;
             self.list.push(Track {
@@ -246,13 +235,39 @@ impl Tracks {
 
     /// Counts a measured frame for each tentative track and confirms those measured
     /// `confirm_frames` in a row (`entered`); then orders the tracks by id.
-    pub fn confirm(&mut self, cfg: &TrackerConfig, sink: &mut EventSink) {
-        for tr in self.list.iter_mut().filter(|t| !t.confirmed) {
-            tr.seen += 1;
-            if tr.seen >= cfg.association.confirm_frames {
-                tr.confirmed = true;
-                tr.emit(sink, EventKind::Entered);
+    ///
+    /// A confirmed track's side is settled then, and kept: the user faces the camera, so a
+    /// hand on the image's right of `body_x` (the keyed body's mean column) is their left;
+    /// a side a confirmed track holds goes to the other hand. Tentative tracks claim no side,
+    /// so a fragment that never confirms (an elbow before the hand) cannot push the hand
+    /// onto the wrong one.
+    pub fn confirm(&mut self, cfg: &TrackerConfig, body_x: f32, sink: &mut EventSink) {
+        for i in 0..self.list.len() {
+            let tr = &mut self.list[i];
+            if tr.confirmed {
+                continue;
             }
+            tr.seen += 1;
+            if tr.seen < cfg.association.confirm_frames {
+                continue;
+            }
+            let by_position = if tr.last_px[0] > body_x {
+                Side::Left
+            } else {
+                Side::Right
+            };
+            let held = self
+                .list
+                .iter()
+                .any(|t| t.confirmed && t.side == by_position);
+            let tr = &mut self.list[i];
+            tr.side = if held {
+                other(by_position)
+            } else {
+                by_position
+            };
+            tr.confirmed = true;
+            tr.emit(sink, EventKind::Entered);
         }
         self.list.sort_unstable_by_key(|t| t.id);
     }

@@ -1,7 +1,8 @@
 //! Identity over gaps and crossings: a hand hidden for up to `coast_s` comes back with its
 //! id and side, a hand gone longer comes back with a new id (never a reused one), and two
 //! hands that cross keep theirs; a hand hidden beside another coasts up to
-//! `hidden_coast_s`.
+//! `hidden_coast_s`; a side is settled when a track is confirmed, so a fragment that never
+//! is cannot take it from the hand.
 
 mod common;
 
@@ -155,4 +156,29 @@ fn a_hand_hidden_beside_another_coasts_longer_than_one_gone_alone() {
     let after = ids_of_b(&apart, 62..100);
     assert_eq!((before.len(), after.len()), (1, 1), "{events:?}");
     assert!(before.is_disjoint(&after), "a new id: {events:?}");
+}
+
+#[test]
+fn a_fragment_seen_for_one_frame_beside_a_new_hand_does_not_take_its_side() {
+    // Frame 0 shows a new hand on the image's left (the user's right) and, on the same
+    // side, a fragment that is never seen again (an elbow as the arm rises). Whichever of
+    // the two is spawned first, the hand is confirmed as the right hand.
+    for fragment_z in [900.0, 1100.0] {
+        let (frames, events) = track(20, |i| {
+            let mut hands = vec![hand(110.0, 160.0)];
+            if i == 0 {
+                hands.push(DrawnHand {
+                    z_mm: fragment_z,
+                    ..hand(135.0, 75.0)
+                });
+            }
+            hands
+        });
+        let sides: Vec<Side> = frames[2..].iter().flatten().map(|h| h.1).collect();
+        assert_eq!(sides.len(), 18, "the hand on every frame: {events:?}");
+        assert!(
+            sides.iter().all(|&s| s == Side::Right),
+            "fragment at {fragment_z} mm: {events:?} {frames:?}"
+        );
+    }
 }
