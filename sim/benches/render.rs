@@ -1,7 +1,9 @@
 //! Whole frames of the reference scene (one person, Zcam 320×240): pose, prepare, cast,
 //! measure with the sensor model, fill the ground truth. `ideal` is the simple reference
 //! (exact distances); `physical` adds the range-gated noise model; `_office` furnishes the
-//! room with the office preset (desk, monitor, chair, shelf of books, door).
+//! room with the office preset (desk, monitor, chair, shelf of books, door);
+//! `azure_psf_1ray_1thread` renders the same scene with the Azure Kinect NFOV preset
+//! (640×576, continuous wave, a point-spread function: the frame measured whole).
 //!
 //! The `sensor_320x240` group times the range-gated measurement alone on one frame's hits:
 //! the row path against its per-pixel definition (`SensorModel::measure_reference`, the
@@ -11,7 +13,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use vts_sim::raycast::{BlasMesh, Caster, RayGrid};
 use vts_sim::room::RoomPreset;
-use vts_sim::sensor::{Radiometry, SensorInputs, SensorModel, SensorOutputs};
+use vts_sim::sensor::{PresetPhysics, Radiometry, SensorInputs, SensorModel, SensorOutputs};
 use vts_sim::Simulator;
 
 fn sim(physical: bool, sub: u32, threads: usize, room: RoomPreset) -> Simulator {
@@ -25,6 +27,35 @@ fn sim(physical: bool, sub: u32, threads: usize, room: RoomPreset) -> Simulator 
     Simulator::new(cfg).expect("simulator")
 }
 
+/// The reference scene seen by preset `name` with its own physics.
+fn preset_sim(name: &str) -> Simulator {
+    let mut cfg = vts_sim::simulator::reference_config();
+    cfg.profile = vts_camera::SensorProfile::preset(name).expect("preset");
+    let physics = PresetPhysics::for_profile(&cfg.profile).expect("physics");
+    cfg.sensor = SensorModel::Physical(physics.radiometry);
+    cfg.edge_filter = physics.edge_filter;
+    cfg.threads = 1;
+    Simulator::new(cfg).expect("simulator")
+}
+
+fn render_loop(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    mut s: Simulator,
+) {
+    let mut frame = s.blank_frame().expect("frame");
+    let mut truth = vts_sim::Truth::default();
+    let n = s.frame_count();
+    let mut i = 0;
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            i = (i + 1) % n;
+            s.render_into(i, &mut frame, &mut truth).expect("render");
+            black_box(&frame);
+        })
+    });
+}
+
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("render_frame_320x240");
     let (empty, office) = (RoomPreset::Empty, RoomPreset::Office);
@@ -36,19 +67,15 @@ fn bench(c: &mut Criterion) {
         ("physical_1ray_2threads", true, 1, 2, empty),
         ("physical_2x2_2threads", true, 2, 2, empty),
     ] {
-        let mut s = sim(physical, sub, threads, room);
-        let mut frame = s.blank_frame().expect("frame");
-        let mut truth = vts_sim::Truth::default();
-        let n = s.frame_count();
-        let mut i = 0;
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                i = (i + 1) % n;
-                s.render_into(i, &mut frame, &mut truth).expect("render");
-                black_box(&frame);
-            })
-        });
+        render_loop(&mut g, name, sim(physical, sub, threads, room));
     }
+    g.finish();
+    let mut g = c.benchmark_group("render_frame_640x576");
+    render_loop(
+        &mut g,
+        "azure_psf_1ray_1thread",
+        preset_sim("azure-kinect-nfov"),
+    );
     g.finish();
 
     let cfg = vts_sim::simulator::reference_config();

@@ -340,8 +340,7 @@ impl Simulator {
         self.prepare(i);
         self.cast_measure_label(i, frame, truth)?;
         if self.config.sensor.blurred(&self.config.profile).is_some() {
-            // The fused pass measured each pixel on its own; light spread between pixels
-            // needs the whole frame's hits, which the cast has left in `hits`.
+            // The cast has left the whole frame's hits in `hits`.
             self.measure_whole(i, self.noise_seed, frame)?;
         } else {
             if let (Some(filter), SensorModel::Physical(_)) =
@@ -398,10 +397,15 @@ impl Simulator {
         let (w, spp) = (grid.width() as usize, grid.samples_per_pixel());
         truth.labels.resize(w * grid.height() as usize, 0);
         let objects = self.scene.objects();
+        // Light spread between pixels needs the whole frame's hits: such a frame is
+        // measured once the cast is done ([`Self::measure_whole`]), not row by row here.
+        let per_row = self.config.sensor.blurred(&self.config.profile).is_none();
         let (caster, hits, cache) = (&self.caster, &mut self.hits, &mut self.tile_caches[0]);
         let job = |((row, mut band), labels): ((TileRow, MeasureBand), &mut [u8])| {
             let hits = row.cast();
-            ctx.measure(&mut band, hits);
+            if per_row {
+                ctx.measure(&mut band, hits);
+            }
             for (l, px) in labels.iter_mut().zip(hits.chunks_exact(spp)) {
                 *l = match px[spp / 2] {
                     Some(h) => objects[h.object as usize].label as u8,
