@@ -210,6 +210,7 @@ impl Tracks {
             if taken[mi] || self.list.len() >= cfg.max_hands {
                 continue;
             }
+            // Provisional: `confirm` settles it from where the hand is then.
             let side = Side::Right;
             let id = self.next_id;
             self.next_id += 1;
