@@ -161,8 +161,9 @@ fn a_hand_hidden_beside_another_coasts_longer_than_one_gone_alone() {
 #[test]
 fn a_fragment_seen_for_one_frame_beside_a_new_hand_does_not_take_its_side() {
     // Frame 0 shows a new hand on the image's left (the user's right) and, on the same
-    // side, a fragment that is never seen again (an elbow as the arm rises). Whichever of
-    // the two is spawned first, the hand is confirmed as the right hand.
+    // side, above it, a fragment that is never seen again (an elbow as the arm rises),
+    // drawn nearer and farther than the hand. The hand is confirmed as the right hand
+    // (under the old spawn rule, as the left).
     for fragment_z in [900.0, 1100.0] {
         let (frames, events) = track(20, |i| {
             let mut hands = vec![hand(110.0, 160.0)];
