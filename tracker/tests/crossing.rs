@@ -5,57 +5,29 @@
 mod common;
 
 use vts_camera::{DepthFrame, DepthKind, DepthSamples};
-use vts_tracker::{Tracker, TrackerConfig};
 
 const W: u32 = 320;
 const H: u32 = 240;
-
-/// Fills the box `x0..x1 × y0..y1` (px) with a depth that runs linearly from `z0` at
-/// column `x0` to `z1` at column `x1 - 1`, mm.
-fn ramp(v: &mut [u16], (x0, x1): (u32, u32), (y0, y1): (u32, u32), (z0, z1): (f32, f32)) {
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let t = (x - x0) as f32 / (x1 - x0 - 1) as f32;
-            v[(y * W + x) as usize] = (z0 + t * (z1 - z0)) as u16;
-        }
-    }
-}
 
 /// A body at 1.4 m; hand A pushed to 0.99 m (fingertip to the right), its forearm running
 /// left and back to 1.13 m; hand B 4 cm behind A's fingertip, pointing left, lying against
 /// the underside of A's forearm, its own forearm going right and back.
 fn crossing(with_b: bool) -> DepthFrame {
     let mut v = vec![0u16; (W * H) as usize];
-    ramp(&mut v, (60, 260), (50, H), (1400.0, 1400.0));
-    ramp(&mut v, (200, 240), (90, 110), (1030.0, 990.0));
-    ramp(&mut v, (110, 200), (93, 107), (1130.0, 1030.0));
+    common::ramp(&mut v, W, (60, 260), (50, H), (1400.0, 1400.0));
+    common::ramp(&mut v, W, (200, 240), (90, 110), (1030.0, 990.0));
+    common::ramp(&mut v, W, (110, 200), (93, 107), (1130.0, 1030.0));
     if with_b {
-        ramp(&mut v, (100, 140), (107, 128), (1030.0, 1070.0));
-        ramp(&mut v, (140, 190), (116, 128), (1070.0, 1250.0));
+        common::ramp(&mut v, W, (100, 140), (107, 128), (1030.0, 1070.0));
+        common::ramp(&mut v, W, (140, 190), (116, 128), (1070.0, 1250.0));
     }
     DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
         .expect("frame")
 }
 
-fn tips(frame: &DepthFrame, max_hands: usize) -> Vec<[f32; 2]> {
-    let cfg = TrackerConfig {
-        max_hands,
-        ..TrackerConfig::default()
-    };
-    let mut t = Tracker::new(cfg, common::intrinsics(W, H), W, H).expect("tracker");
-    let mut tips: Vec<_> = t
-        .detect(frame)
-        .expect("detect")
-        .iter()
-        .map(|b| b.tip_px)
-        .collect();
-    tips.sort_by(|a, b| a[0].total_cmp(&b[0]));
-    tips
-}
-
 #[test]
 fn a_hand_against_the_other_hands_forearm_is_found() {
-    let found = tips(&crossing(true), 3);
+    let found = common::tips(&crossing(true), 3);
     assert_eq!(found.len(), 2, "hands A and B, not A's forearm: {found:?}");
     // B's fingertip at column 100, A's at 239 (the drawn boxes' ends farthest from their
     // forearms; the tip is the mean of the pixels within `tip_band_mm` of the farthest,
@@ -66,7 +38,7 @@ fn a_hand_against_the_other_hands_forearm_is_found() {
 
 #[test]
 fn a_lone_hand_with_its_forearm_is_one_hand() {
-    let found = tips(&crossing(false), 3);
+    let found = common::tips(&crossing(false), 3);
     assert_eq!(found.len(), 1, "{found:?}");
     assert!((found[0][0] - 236.0).abs() < 4.0, "{found:?}");
 }
@@ -76,10 +48,10 @@ fn a_lone_hand_with_its_forearm_is_one_hand() {
 /// the wrist.
 fn sideways_forearm() -> DepthFrame {
     let mut v = vec![0u16; (W * H) as usize];
-    ramp(&mut v, (0, 280), (50, H), (1400.0, 1400.0));
-    ramp(&mut v, (200, 240), (90, 110), (1030.0, 990.0));
-    ramp(&mut v, (20, 100), (93, 107), (1300.0, 1030.0));
-    ramp(&mut v, (100, 200), (93, 107), (1030.0, 1040.0));
+    common::ramp(&mut v, W, (0, 280), (50, H), (1400.0, 1400.0));
+    common::ramp(&mut v, W, (200, 240), (90, 110), (1030.0, 990.0));
+    common::ramp(&mut v, W, (20, 100), (93, 107), (1300.0, 1030.0));
+    common::ramp(&mut v, W, (100, 200), (93, 107), (1030.0, 1040.0));
     DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
         .expect("frame")
 }
@@ -89,7 +61,7 @@ fn a_forearm_that_meets_the_hand_far_from_its_nearest_point_is_not_a_hand() {
     // Grown from its nearest point, the forearm meets hand A's region 170 mm away, but it
     // goes on on both sides of that point (to the shoulder and to the hand): a limb, not
     // a distal end.
-    let found = tips(&sideways_forearm(), 3);
+    let found = common::tips(&sideways_forearm(), 3);
     assert_eq!(found.len(), 1, "{found:?}");
     assert!((found[0][0] - 236.0).abs() < 4.0, "{found:?}");
 }

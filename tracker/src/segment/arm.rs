@@ -12,6 +12,11 @@
 //! least the Euclidean length and at most √2 times it, so the walk is allowed `√2 ·
 //! reach_mm`: it finds every path of `reach_mm` and none of much more.
 //!
+//! A patch the camera measured nothing at does not end the walk: it crosses up to
+//! [`GAP_MM`] of such pixels, at the depth of the last sample measured. Saturated fingers
+//! or dropout at the wrist part a hand from its own forearm that way, and a surface seen
+//! on both sides of a hole goes on behind it.
+//!
 //! The walk also gives up once it has covered more surface than an arm has: an upper arm
 //! and a forearm, each at most [`LIMB_BREADTH_MM`] broad, along `reach_mm`. Beyond that the
 //! candidate is joined to the hand by something broad (a table both hands rest on, the
@@ -24,14 +29,33 @@ use crate::image::{neighbours4, DepthImage};
 /// men (arm circumference 95th percentile about 38 cm, ANSUR II 2012), the forearm less.
 pub const LIMB_BREADTH_MM: f32 = 120.0;
 
+/// Longest run of pixels with no depth the walk crosses, mm on the image plane at the depth
+/// it crosses at: half the breadth of a hand (8–10 cm, ANSUR II 2012), so a hole no broader
+/// than the fingers joins, and a gap of background between two people's limbs does not.
+/// The saturated fingers of the saturation scenario part the hand from its wrist by
+/// 30–45 mm.
+pub const GAP_MM: f32 = 50.0;
+
 /// Scratch of the arm walk.
 #[derive(Debug, Clone, Default)]
 pub struct ArmWalk {
     /// Walk number per pixel: which walk visited it.
     mark: Vec<u32>,
     walk: u32,
-    /// Pixels reached, in order, with their path lengths, mm.
-    queue: Vec<(u32, f32)>,
+    /// Pixels reached, in order.
+    queue: Vec<Reached>,
+}
+
+/// A pixel the walk reached.
+#[derive(Debug, Clone, Copy)]
+struct Reached {
+    pixel: u32,
+    /// Path length to it, mm.
+    len_mm: f32,
+    /// Its depth, or for a pixel with none the depth of the last sample measured, mm.
+    z_mm: f32,
+    /// How far the path has gone over pixels with no depth since the last sample, mm.
+    gap_mm: f32,
 }
 
 impl ArmWalk {
@@ -46,8 +70,9 @@ impl ArmWalk {
         self.queue.reserve(n);
     }
 
-    /// Whether a depth-continuous path no longer than about `reach_mm` leads from a pixel of
-    /// `region` to a pixel whose stamp is in `kept`.
+    /// Whether a depth-continuous path no longer than about `reach_mm` (crossing at most
+    /// [`GAP_MM`] of pixels with no depth at a time) leads from a pixel of `region` to a
+    /// pixel whose stamp is in `kept`.
     #[allow(clippy::too_many_arguments)]
     pub fn reaches(
         &mut self,
@@ -71,34 +96,50 @@ impl ArmWalk {
         self.queue.clear();
         for &p in region {
             self.mark[p as usize] = self.walk;
-            self.queue.push((p, 0.0));
+            self.queue.push(Reached {
+                pixel: p,
+                len_mm: 0.0,
+                z_mm: d[p as usize] as f32,
+                gap_mm: 0.0,
+            });
         }
         let mut head = 0;
         while head < self.queue.len() {
-            let (p, len) = self.queue[head];
+            let at = self.queue[head];
             head += 1;
-            let p = p as usize;
-            let zp = d[p] as f32;
-            let hop = rays.mm_per_px(zp);
-            if len + hop > limit {
+            let hop = rays.mm_per_px(at.z_mm);
+            if at.len_mm + hop > limit {
                 continue;
             }
             budget_mm2 -= hop * hop;
             if budget_mm2 < 0.0 {
                 return false;
             }
-            for (inside, q) in neighbours4(p, w, h) {
-                if !inside || self.mark[q] == self.walk || d[q] == 0 {
+            for (inside, q) in neighbours4(at.pixel as usize, w, h) {
+                if !inside || self.mark[q] == self.walk {
                     continue;
                 }
-                if (d[q] as f32 - zp).abs() > step_mm {
-                    continue;
-                }
-                if kept.contains(&stamps[q]) {
-                    return true;
-                }
+                let (z_mm, gap_mm) = if d[q] == 0 {
+                    if at.gap_mm + hop > GAP_MM {
+                        continue;
+                    }
+                    (at.z_mm, at.gap_mm + hop)
+                } else {
+                    if (d[q] as f32 - at.z_mm).abs() > step_mm {
+                        continue;
+                    }
+                    if kept.contains(&stamps[q]) {
+                        return true;
+                    }
+                    (d[q] as f32, 0.0)
+                };
                 self.mark[q] = self.walk;
-                self.queue.push((q as u32, len + hop));
+                self.queue.push(Reached {
+                    pixel: q as u32,
+                    len_mm: at.len_mm + hop,
+                    z_mm,
+                    gap_mm,
+                });
             }
         }
         false
@@ -177,6 +218,28 @@ mod tests {
     fn an_elbow_joined_by_its_forearm_is_the_arm() {
         let (depth, hand, elbow) = arm_scene(250.0, true);
         assert!(walk(&depth, &hand, &elbow));
+    }
+
+    /// [`arm_scene`] with the forearm's middle `hole_mm` measured nothing at, across its
+    /// whole breadth (saturated, or dropped out).
+    fn arm_with_hole(hole_mm: f32) -> (DepthImage, Vec<u32>, Vec<u32>) {
+        let (mut depth, hand, elbow) = arm_scene(250.0, true);
+        let (s, g, hole) = (px(80.0), px(250.0), px(hole_mm));
+        let x0 = 10 + s + (g - hole) / 2;
+        fill(&mut depth, (x0, 40), (hole, s), 0);
+        (depth, hand, elbow)
+    }
+
+    #[test]
+    fn a_forearm_parted_by_a_short_patch_with_no_depth_is_still_the_arm() {
+        let (depth, hand, elbow) = arm_with_hole(GAP_MM - 15.0);
+        assert!(walk(&depth, &hand, &elbow));
+    }
+
+    #[test]
+    fn a_gap_with_no_depth_broader_than_a_hole_in_a_limb_is_not_crossed() {
+        let (depth, hand, elbow) = arm_with_hole(2.0 * GAP_MM);
+        assert!(!walk(&depth, &hand, &elbow));
     }
 
     #[test]

@@ -24,10 +24,16 @@
 //!    full band (a hand held close to the body shows a shallower step), when the seed is
 //!    at least `close_gap_mm` in front of the body (nearer, it is the torso's own front).
 //!
-//! A seed more than half a band behind a hand kept before and within its extent is that
-//! hand's forearm (a depth step can part the two) and is passed over. A region grown
-//! farther off, still behind a kept hand and within an arm's length of it, is that hand's
-//! elbow when the forearm's surface joins the two ([`super::arm`]), and is not a hand.
+//! A region behind a kept hand by more than half a band and within an arm's length of it
+//! is that hand's forearm or elbow when the forearm's surface joins the two
+//! ([`super::arm`], which also crosses a short patch the camera measured nothing at:
+//! saturated fingers part a hand from its own wrist), and is not a hand. Nothing
+//! else passes over a region for being behind a kept hand: a second hand held 0.3 m behind
+//! the first and beside its forearm in the image is a hand (interact-kinect).
+//!
+//! A region of fewer than `MIN_FINGERTIP_PX` pixels does not spend one of the frame's
+//! attempts: it is a flying pixel or a speck of noise beside a hand, and a frame can hold
+//! dozens (an attempt per speck left the second hand unfound).
 //!
 //! Every region is also held to `max_thickness_mm` (its largest inscribed disc), and an
 //! edge onto nothing from a sample within a step of the key's far limit is *cut*, not
@@ -359,7 +365,8 @@ impl DepthStep {
         let attempts = attempts_for(max_hands);
         let mut found = 0u32;
         let mut next = 0;
-        for _ in 0..attempts {
+        let mut spent = 0;
+        while spent < attempts {
             if found as usize >= max_hands {
                 break;
             }
@@ -376,19 +383,7 @@ impl DepthStep {
                 break;
             };
             let seed_z = depth.data()[seed as usize];
-            // Just behind a hand kept before and next to it: that hand's forearm, seen past
-            // the hand's band (a depth step can part the two).
             let sp = rays.point_mm(seed as usize % w, seed as usize / w, seed_z as f32);
-            let arm = self.kept_seeds.iter().any(|k| {
-                let d2 = (sp[0] - k[0]).powi(2) + (sp[1] - k[1]).powi(2);
-                sp[2] - k[2] > 0.5 * cfg.band_mm && d2 < cfg.extent_mm * cfg.extent_mm
-            });
-            if arm {
-                // Mark the seed visited so the next attempt moves on.
-                let stamp = self.fresh_stamp();
-                self.stamp[seed as usize] = stamp;
-                continue;
-            }
             let mut verdict =
                 self.grow(cfg, depth, raw, rays, seed, cfg.band_mm, cfg.max_cut, false);
             let gap = body as f32 - seed_z as f32;
@@ -400,6 +395,9 @@ impl DepthStep {
             }
             if verdict == Verdict::Hand && self.is_kept_arm(cfg, depth, rays, sp) {
                 verdict = Verdict::No;
+            }
+            if verdict == Verdict::Hand || self.region.len() >= MIN_FINGERTIP_PX {
+                spent += 1;
             }
             if verdict == Verdict::Hand {
                 found += 1;

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, Intrinsics};
+use vts_tracker::{Tracker, TrackerConfig};
 
 /// A hand drawn as a disc of radius `r_px` at `(x, y)`, `z_mm` at its centre, rising
 /// `dome_mm` toward the rim (so its nearest point is the centre).
@@ -46,4 +47,39 @@ pub fn drawn_frame(w: u32, h: u32, body_mm: f32, hands: &[DrawnHand], seq: u64) 
     f.sequence = seq;
     f.timestamp_s = seq as f64 / 30.0;
     f
+}
+
+/// Fills the box `x0..x1 × y0..y1` (px) of a `w`-wide image with a depth that runs
+/// linearly from `z0` at column `x0` to `z1` at column `x1 - 1`, mm.
+pub fn ramp(
+    v: &mut [u16],
+    w: u32,
+    (x0, x1): (u32, u32),
+    (y0, y1): (u32, u32),
+    (z0, z1): (f32, f32),
+) {
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let t = (x - x0) as f32 / (x1 - x0 - 1) as f32;
+            v[(y * w + x) as usize] = (z0 + t * (z1 - z0)) as u16;
+        }
+    }
+}
+
+/// The fingertips (px) the default settings with `max_hands` find in `frame`, left to right.
+pub fn tips(frame: &DepthFrame, max_hands: usize) -> Vec<[f32; 2]> {
+    let cfg = TrackerConfig {
+        max_hands,
+        ..TrackerConfig::default()
+    };
+    let (w, h) = (frame.width(), frame.height());
+    let mut t = Tracker::new(cfg, intrinsics(w, h), w, h).expect("tracker");
+    let mut tips: Vec<_> = t
+        .detect(frame)
+        .expect("detect")
+        .iter()
+        .map(|b| b.tip_px)
+        .collect();
+    tips.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    tips
 }
