@@ -30,10 +30,10 @@ use crate::image::{neighbours4, DepthImage};
 pub const LIMB_BREADTH_MM: f32 = 120.0;
 
 /// Longest run of pixels with no depth the walk crosses, mm on the image plane at the depth
-/// it crosses at: half the breadth of a hand (8–10 cm, ANSUR II 2012), so a hole no broader
-/// than the fingers joins, and a gap of background between two people's limbs does not.
-/// The saturated fingers of the saturation scenario part the hand from its wrist by
-/// 30–45 mm.
+/// it crosses at: half the breadth of a hand (8–10 cm, ANSUR II 2012), so a hole within a
+/// hand or a limb joins, and a longer stretch the camera measured nothing at (background
+/// beyond its range between two limbs) does not. The saturated fingers of the saturation
+/// scenario part the hand from its wrist by 30–45 mm.
 pub const GAP_MM: f32 = 50.0;
 
 /// Scratch of the arm walk.

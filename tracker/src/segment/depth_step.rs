@@ -27,9 +27,10 @@
 //! A region behind a kept hand by more than half a band and within an arm's length of it
 //! is that hand's forearm or elbow when the forearm's surface joins the two
 //! ([`super::arm`], which also crosses a short patch the camera measured nothing at:
-//! saturated fingers part a hand from its own wrist), and is not a hand. Nothing
-//! else passes over a region for being behind a kept hand: a second hand held 0.3 m behind
-//! the first and beside its forearm in the image is a hand (interact-kinect).
+//! saturated fingers part a hand from its own wrist), and is not a hand. Among the nearest
+//! seeds nothing else passes over a region for being behind a kept hand: a second hand
+//! held 0.3 m behind the first and beside its forearm in the image is a hand
+//! (interact-kinect).
 //!
 //! A region of fewer than `MIN_FINGERTIP_PX` pixels does not spend one of the frame's
 //! attempts: it is a flying pixel or a speck of noise beside a hand, and a frame can hold
