@@ -22,6 +22,7 @@
 //! candidate is joined to the hand by something broad (a table both hands rest on, the
 //! torso), not by its forearm.
 
+use super::visits::Visits;
 use crate::geometry::PixelRays;
 use crate::image::{neighbours4, DepthImage};
 
@@ -40,8 +41,7 @@ pub const GAP_MM: f32 = 50.0;
 #[derive(Debug, Clone, Default)]
 pub struct ArmWalk {
     /// Walk number per pixel: which walk visited it.
-    mark: Vec<u32>,
-    walk: u32,
+    visits: Visits,
     /// Pixels reached, in order.
     queue: Vec<Reached>,
 }
@@ -61,11 +61,7 @@ struct Reached {
 impl ArmWalk {
     /// Sizes the buffers for `n` pixels (each frame: a warm tracker never allocates here).
     pub fn prepare(&mut self, n: usize) {
-        if self.mark.len() != n {
-            self.mark.clear();
-            self.mark.resize(n, 0);
-            self.walk = 0;
-        }
+        self.visits.prepare(n);
         self.queue.clear();
         self.queue.reserve(n);
     }
@@ -84,18 +80,14 @@ impl ArmWalk {
         step_mm: f32,
         reach_mm: f32,
     ) -> bool {
-        if self.walk == u32::MAX {
-            self.mark.fill(0);
-            self.walk = 0;
-        }
-        self.walk += 1;
+        self.visits.begin();
         let (w, h) = (depth.width(), depth.height());
         let d = depth.data();
         let limit = std::f32::consts::SQRT_2 * reach_mm;
         let mut budget_mm2 = 2.0 * reach_mm * LIMB_BREADTH_MM;
         self.queue.clear();
         for &p in region {
-            self.mark[p as usize] = self.walk;
+            self.visits.visit(p as usize);
             self.queue.push(Reached {
                 pixel: p,
                 len_mm: 0.0,
@@ -116,7 +108,7 @@ impl ArmWalk {
                 return false;
             }
             for (inside, q) in neighbours4(at.pixel as usize, w, h) {
-                if !inside || self.mark[q] == self.walk {
+                if !inside || self.visits.visited(q) {
                     continue;
                 }
                 let (z_mm, gap_mm) = if d[q] == 0 {
@@ -133,7 +125,7 @@ impl ArmWalk {
                     }
                     (d[q] as f32, 0.0)
                 };
-                self.mark[q] = self.walk;
+                self.visits.visit(q);
                 self.queue.push(Reached {
                     pixel: q as u32,
                     len_mm: at.len_mm + hop,

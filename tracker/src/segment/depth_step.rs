@@ -32,6 +32,14 @@
 //! held 0.3 m behind the first and beside its forearm in the image is a hand
 //! (interact-kinect).
 //!
+//! A region that touches a kept hand can also be a second hand at that hand's depth whose
+//! rest the kept region took in (two hands side by side with no step between them): its
+//! seed is no more than half a band behind the kept hand's, a hand's length (`DISTAL_MM`)
+//! from it and nearer than the kept pixels it touches, its region has at least
+//! `MIN_FINGERTIP_PX` pixels but less than a hand's area, and it goes on only on one side.
+//! The kept hand's pixels are then parted between the two fingertips ([`super::split`]),
+//! and both are hands when both parts have a hand's area (two-hands-crossing).
+//!
 //! A region of fewer than `MIN_FINGERTIP_PX` pixels does not spend one of the frame's
 //! attempts: it is a flying pixel or a speck of noise beside a hand, and a frame can hold
 //! dozens (an attempt per speck left the second hand unfound).
@@ -237,12 +245,22 @@ pub struct DepthStep {
     kept_wrists: Vec<Option<[f32; 3]>>,
     /// The wrist of the region grown last.
     grown_wrist: Option<[f32; 3]>,
+    /// The kept hands' stamps and seed pixels, in the order kept (mask value − 1).
+    kept_hands: Vec<(u32, u32)>,
+    /// The region grown last: the stamp of the first kept region it touched, and the
+    /// smallest depth of the kept pixels it touched, mm.
+    grown_contact: Option<(u32, u16)>,
+    /// Whether all the region grown last goes on into lies on one side of its seed, and
+    /// its area, mm².
+    grown_one_sided: bool,
+    grown_area_mm2: f32,
     /// Chamfer distances over the bounding box of the region being measured.
     runs: Vec<u16>,
     /// The key's far limit this frame, mm.
     key_far_mm: f32,
     extremities: super::extremity::Extremities,
     arm: super::arm::ArmWalk,
+    parting: super::split::Parting,
 }
 
 /// What a grown region is, which decides the retry and what its surface becomes.
@@ -299,12 +317,14 @@ impl DepthStep {
         self.kept.clear();
         self.kept_seeds.clear();
         self.kept_wrists.clear();
+        self.kept_hands.clear();
         self.fragments.clear();
         // Worst cases, once: a warm tracker never allocates here.
         self.kept.reserve(attempts_for(max_hands) + max_hands);
         self.fragments.reserve(attempts_for(max_hands) + max_hands);
         self.kept_seeds.reserve(max_hands);
         self.kept_wrists.reserve(max_hands);
+        self.kept_hands.reserve(max_hands);
         self.region.clear();
         self.region.reserve(w * h);
         self.seeds.clear();
@@ -316,6 +336,7 @@ impl DepthStep {
             self.extremities.prepare(w, h);
         }
         self.arm.prepare(w * h);
+        self.parting.prepare(w * h);
         self.key_far_mm = key.far_mm as f32;
         let frame_first_stamp = self.next_stamp + 1;
 
@@ -404,8 +425,12 @@ impl DepthStep {
                 found += 1;
                 self.keep(sp, found, mask);
             } else if verdict == Verdict::Joins {
-                // A kept hand's arm: what touches it is that hand's too.
-                self.kept.push(self.next_stamp);
+                if self.parts_a_touching_hand(cfg, depth, rays, (seed, sp), found + 1, mask) {
+                    found += 1;
+                } else {
+                    // A kept hand's arm: what touches it is that hand's too.
+                    self.kept.push(self.next_stamp);
+                }
             } else if verdict == Verdict::Small && self.region.len() >= MIN_FINGERTIP_PX {
                 self.fragments.push(self.next_stamp);
             } else if verdict == Verdict::AtEdge {
@@ -582,6 +607,68 @@ impl DepthStep {
             )
     }
 
+    /// Whether the region just grown, seeded at `seed` (pixel, camera-frame mm), which
+    /// touches a kept hand, is a second hand that meets it at its depth
+    /// ([`super::split`]): then the kept hand's pixels are parted between the two
+    /// fingertips and the second is kept as hand number `n`.
+    fn parts_a_touching_hand(
+        &mut self,
+        cfg: &DepthStepConfig,
+        depth: &DepthImage,
+        rays: &PixelRays,
+        (seed, seed_mm): (u32, [f32; 3]),
+        n: u32,
+        mask: &mut Image<u8>,
+    ) -> bool {
+        let Some((stamp, nearest_touched)) = self.grown_contact else {
+            return false;
+        };
+        let Some(j) = self.kept_hands.iter().position(|h| h.0 == stamp) else {
+            return false;
+        };
+        let first = j as u8 + 1;
+        let seed_z = depth.data()[seed as usize];
+        let within =
+            |p: Option<[f32; 3]>| p.is_some_and(|p| distance2(p, seed_mm) < DISTAL_MM * DISTAL_MM);
+        // A second hand at the first's depth: its fingertip no more than half a band
+        // behind the first's (what lies farther back is taken for the first's arm, see
+        // `is_kept_arm`) and nearer than what it touches (a piece of the first's forearm
+        // recedes from the hand, so it is farther), a hand's length from the first's
+        // fingertip, a fingertip's pixels at least, with less than a hand's area left to
+        // it (the kept region took the rest) and everything it goes on into on one side.
+        let first_z = self.kept_seeds[j][2];
+        if seed_z >= nearest_touched
+            || seed_mm[2] - first_z > 0.5 * cfg.band_mm
+            || within(Some(self.kept_seeds[j]))
+            || self.region.len() < MIN_FINGERTIP_PX
+            || self.grown_area_mm2 >= cfg.min_area_mm2
+            || !self.grown_one_sided
+            || mask.data()[self.kept_hands[j].1 as usize] != first
+        {
+            return false;
+        }
+        let mm_per_px = rays.mm_per_px(1.0);
+        let parts = self.parting.part(
+            mask,
+            depth,
+            (first, self.kept_hands[j].1),
+            (n as u8, seed),
+            &self.region,
+            mm_per_px * mm_per_px,
+        );
+        if parts.first_mm2 < cfg.min_area_mm2 || parts.second_mm2 < cfg.min_area_mm2 {
+            self.parting.undo(mask, first, n as u8, &self.region);
+            return false;
+        }
+        self.kept.push(self.next_stamp);
+        self.kept_seeds.push(seed_mm);
+        // The first hand's cuts took in the second's: neither wrist is known.
+        self.kept_wrists[j] = None;
+        self.kept_wrists.push(None);
+        self.kept_hands.push((self.next_stamp, seed));
+        true
+    }
+
     /// Where hand number `n` (its mask value) of the last frame goes on into its forearm:
     /// the mean of the samples beyond its border that the band or the extent cut off (and
     /// of its contacts with a kept hand's arm, for a hand lying against one), camera frame,
@@ -599,6 +686,7 @@ impl DepthStep {
         self.kept.push(self.next_stamp);
         self.kept_seeds.push(seed_mm);
         self.kept_wrists.push(self.grown_wrist);
+        self.kept_hands.push((self.next_stamp, self.region[0]));
         let data = mask.data_mut();
         for &p in &self.region {
             data[p as usize] = n as u8;
@@ -725,6 +813,8 @@ impl DepthStep {
         // in contact with a kept hand.
         let (mut cut_at, mut contact_at) = ([0.0f32; 4], [0.0f32; 4]);
         self.grown_wrist = None;
+        self.grown_contact = None;
+        self.grown_one_sided = false;
         let mut area = 0.0f32;
         let mm_per_px = rays.mm_per_px(1.0);
         let mm_per_px2 = mm_per_px * mm_per_px;
@@ -766,6 +856,9 @@ impl DepthStep {
                 // body behind it.
                 if self.kept.contains(&sq) {
                     contact += 1;
+                    let first = self.grown_contact.map_or(sq, |c| c.0);
+                    let nearest = self.grown_contact.map_or(d[q], |c| c.1.min(d[q]));
+                    self.grown_contact = Some((first, nearest));
                     let c = pinhole(x, y, zp);
                     let r2 = (c[0] - sp[0]).powi(2)
                         + (c[1] - sp[1]).powi(2)
@@ -826,6 +919,7 @@ impl DepthStep {
             self.grown_wrist = Some([0, 1, 2].map(|a| cut_at[a] / cut_at[3]));
         }
         let border = (clean + cut + occluded + edge).max(1) as f32;
+        (self.grown_one_sided, self.grown_area_mm2) = (one_sided, area);
         let at_edge = sx < m || sy < m || sx + m >= w || sy + m >= h;
         if area > max_area || cut as f32 > max_cut * border {
             return Verdict::TooBigOrCut;

@@ -14,7 +14,9 @@
 pub mod arm;
 pub mod depth_step;
 pub mod extremity;
+pub mod split;
 pub mod surface_band;
+pub mod visits;
 pub mod x_depth;
 
 use serde::{Deserialize, Serialize};
