@@ -9,11 +9,11 @@
 //!
 //! Such a fingertip is told from a piece of the first hand's forearm by its depth: a
 //! forearm recedes from its hand, so a piece of it beyond the hand's region is farther than
-//! the hand's pixels it touches, while a fingertip is nearer than (or level with) the
-//! pixels round it. The two hands are then parted along the line of pixels equally far
-//! from both fingertips over their joint surface (a two-source breadth-first search, each
-//! pixel going to the fingertip fewer 4-connected steps away), the way a geodesic Voronoi
-//! partition parts two touching blobs. The parting is kept only when both parts are as
+//! the hand's pixels it touches, while a fingertip is nearer than the pixels it touches
+//! (the conditions in full are in [`super::depth_step`]). The two hands are then parted
+//! along the line of pixels equally far from both fingertips over their joint surface (a
+//! two-source breadth-first search, each pixel going to the fingertip fewer 4-connected
+//! steps away), the way a geodesic Voronoi partition parts two touching blobs. The parting is kept only when both parts are as
 //! large as a hand (`min_area_mm2`).
 
 use super::visits::Visits;
