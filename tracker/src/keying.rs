@@ -50,28 +50,38 @@ pub struct KeyStats {
 /// returns the first and last kept offsets.
 #[inline(always)]
 fn key_row(inp: Option<&[u16]>, out: &mut [u16], near: u16, far: u16) -> Option<(usize, usize)> {
+    let keep = |z: u16| if z >= near && z <= far { z } else { 0 };
     match inp {
-        Some(inp) => {
-            for (o, &z) in out.iter_mut().zip(inp) {
-                *o = if z >= near && z <= far { z } else { 0 };
-            }
-        }
-        None => {
-            for o in out.iter_mut() {
-                let z = *o;
-                *o = if z >= near && z <= far { z } else { 0 };
-            }
-        }
+        Some(inp) => out.iter_mut().zip(inp).for_each(|(o, &z)| *o = keep(z)),
+        None => out.iter_mut().for_each(|o| *o = keep(*o)),
     }
-    // Find the ends 16 samples at a time (vectorised), then within the chunk.
-    let any = |c: &[u16]| c.iter().fold(false, |a, &z| a | (z != 0));
-    let n = out.len();
-    let chunk = |c: usize| &out[c * 16..((c + 1) * 16).min(n)];
-    let fc = out.chunks(16).position(any)?;
-    let first = fc * 16 + chunk(fc).iter().position(|&z| z != 0)?;
-    let lc = (fc..n.div_ceil(16)).rev().find(|&c| any(chunk(c)))?;
-    let last = lc * 16 + chunk(lc).iter().rposition(|&z| z != 0)?;
-    Some((first, last))
+    Some((first_kept(out)?, last_kept(out)?))
+}
+
+/// Whether a chunk holds a kept sample (an OR over it, vectorised).
+#[inline(always)]
+fn any_kept(c: &[u16]) -> bool {
+    c.iter().fold(0u16, |a, &z| a | z) != 0
+}
+
+/// The chunks the ends are looked for in, coarse to fine: a test per block of 64 samples
+/// (4 vector registers) costs less than the loop around it, and the block's end is then
+/// found 16 samples at a time and last one by one.
+const BLOCK: usize = 64;
+const CHUNK: usize = 16;
+
+#[inline(always)]
+fn first_kept(row: &[u16]) -> Option<usize> {
+    let b = row.chunks(BLOCK).position(any_kept)? * BLOCK;
+    let c = b + row[b..].chunks(CHUNK).position(any_kept)? * CHUNK;
+    Some(c + row[c..].iter().position(|&z| z != 0)?)
+}
+
+#[inline(always)]
+fn last_kept(row: &[u16]) -> Option<usize> {
+    let b = row.len() - row.rchunks(BLOCK).position(any_kept)? * BLOCK;
+    let c = b - row[..b].rchunks(CHUNK).position(any_kept)? * CHUNK;
+    row[..c].iter().rposition(|&z| z != 0)
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -15,7 +15,12 @@ use vts_tracker::{Tracker, TrackerConfig, TrackerError};
 
 /// A depth image: mostly a few depth levels with holes, like keyed depth.
 fn depth_image() -> impl Strategy<Value = DepthImage> {
-    (1usize..70, 1usize..40, 0u32..100).prop_flat_map(|(w, h, holes)| {
+    depth_image_up_to(70, 40)
+}
+
+/// Images of up to `max_w` × `max_h` samples, a random share of them 0.
+fn depth_image_up_to(max_w: usize, max_h: usize) -> impl Strategy<Value = DepthImage> {
+    (1usize..max_w, 1usize..max_h, 0u32..100).prop_flat_map(|(w, h, holes)| {
         proptest::collection::vec((0u32..100, 500u16..3000), w * h).prop_map(move |px| {
             let data = px
                 .into_iter()
@@ -51,7 +56,8 @@ proptest! {
     }
 
     #[test]
-    fn keying_keeps_exactly_the_window_and_its_spans_are_tight(img in depth_image(), near in 400u16..1500, span in 100u16..3000) {
+    // Rows up to 300 samples: the ends are looked for 64 and then 16 samples at a time.
+    fn keying_keeps_exactly_the_window_and_its_spans_are_tight(img in depth_image_up_to(300, 12), near in 400u16..1500, span in 100u16..3000) {
         let key = Key { near_mm: near, far_mm: near + span, roi: None };
         let mut keyed = DepthImage::new(img.width(), img.height());
         let mut stats = KeyStats::default();

@@ -331,7 +331,8 @@ impl DepthStep {
         self.seeds.reserve(w * h);
         self.by_depth.reserve(w * h);
         self.hist.clear();
-        self.hist.reserve(crate::image::MAX_DEPTH_MM as usize + 2);
+        self.hist
+            .reserve(super::seed_order::WAYS * (crate::image::MAX_DEPTH_MM as usize + 2));
         if cfg.extremities {
             self.extremities.prepare(w, h);
         }
@@ -383,7 +384,12 @@ impl DepthStep {
             }
         }
 
-        self.sort_seeds_by_depth(depth);
+        super::seed_order::nearest_first(
+            &self.seeds,
+            depth.data(),
+            &mut self.hist,
+            &mut self.by_depth,
+        );
         let attempts = attempts_for(max_hands);
         let mut found = 0u32;
         let mut next = 0;
@@ -456,50 +462,6 @@ impl DepthStep {
             body_mm: Some(body),
             found,
         })
-    }
-
-    /// Orders `seeds` nearest first into `by_depth`, raster order among equal depths (a
-    /// counting sort: depths are whole millimetres).
-    fn sort_seeds_by_depth(&mut self, depth: &DepthImage) {
-        let d = depth.data();
-        self.by_depth.clear();
-        let (lo, hi) = self.seeds.iter().fold((u16::MAX, 0u16), |(lo, hi), &s| {
-            let z = d[s as usize];
-            (lo.min(z), hi.max(z))
-        });
-        if lo > hi {
-            return;
-        }
-        self.hist.clear();
-        self.hist.resize((hi - lo) as usize + 2, 0);
-        // Neighbouring seeds often share a depth (the camera's codes are coarse): a run of
-        // equal depths is counted, and placed, in a register rather than through memory.
-        let (mut level, mut run) = (0usize, 0u32);
-        for &s in &self.seeds {
-            let l = (d[s as usize] - lo) as usize + 1;
-            if l != level {
-                self.hist[level] += run;
-                (level, run) = (l, 0);
-            }
-            run += 1;
-        }
-        self.hist[level] += run;
-        for i in 1..self.hist.len() {
-            self.hist[i] += self.hist[i - 1];
-        }
-        self.by_depth.resize(self.seeds.len(), 0);
-        let (mut level, mut slot) = (usize::MAX, 0u32);
-        for &s in &self.seeds {
-            let l = (d[s as usize] - lo) as usize;
-            if l != level {
-                if level != usize::MAX {
-                    self.hist[level] = slot;
-                }
-                (level, slot) = (l, self.hist[l]);
-            }
-            self.by_depth[slot as usize] = s;
-            slot += 1;
-        }
     }
 
     /// Hands at the extremities of depth-continuous surfaces, after the `found` ones.
@@ -943,32 +905,5 @@ impl DepthStep {
             return Verdict::No;
         }
         Verdict::Hand
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::DepthStep;
-    use crate::image::DepthImage;
-    use proptest::prelude::*;
-
-    proptest! {
-        /// The counting sort with runs equals a stable sort by depth (raster order among
-        /// equal depths), on depths with long runs and on scattered ones.
-        #[test]
-        fn seeds_sort_nearest_first_in_raster_order_among_equals(
-            data in prop::collection::vec(prop_oneof![Just(900u16), Just(901), 1u16..3000], 64),
-            pick in prop::collection::vec(any::<bool>(), 64),
-        ) {
-            let depth = DepthImage::from_vec(8, 8, data.clone()).expect("image");
-            let mut ds = DepthStep {
-                seeds: (0..64u32).filter(|&i| pick[i as usize]).collect(),
-                ..Default::default()
-            };
-            ds.sort_seeds_by_depth(&depth);
-            let mut want = ds.seeds.clone();
-            want.sort_by_key(|&s| data[s as usize]);
-            prop_assert_eq!(ds.by_depth, want);
-        }
     }
 }

@@ -14,6 +14,7 @@
 pub mod arm;
 pub mod depth_step;
 pub mod extremity;
+pub mod seed_order;
 pub mod split;
 pub mod surface_band;
 pub mod visits;
