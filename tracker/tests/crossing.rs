@@ -4,7 +4,7 @@
 
 mod common;
 
-use vts_camera::{DepthFrame, DepthKind, DepthSamples};
+use vts_camera::DepthFrame;
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -21,8 +21,7 @@ fn crossing(with_b: bool) -> DepthFrame {
         common::ramp(&mut v, W, (100, 140), (107, 128), (1030.0, 1070.0));
         common::ramp(&mut v, W, (140, 190), (116, 128), (1070.0, 1250.0));
     }
-    DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
-        .expect("frame")
+    common::mm_frame(W, H, v)
 }
 
 #[test]
@@ -52,8 +51,7 @@ fn sideways_forearm() -> DepthFrame {
     common::ramp(&mut v, W, (200, 240), (90, 110), (1030.0, 990.0));
     common::ramp(&mut v, W, (20, 100), (93, 107), (1300.0, 1030.0));
     common::ramp(&mut v, W, (100, 200), (93, 107), (1030.0, 1040.0));
-    DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
-        .expect("frame")
+    common::mm_frame(W, H, v)
 }
 
 #[test]

@@ -5,7 +5,7 @@
 
 mod common;
 
-use vts_camera::{DepthFrame, DepthKind, DepthSamples};
+use vts_camera::DepthFrame;
 use vts_tracker::{Tracker, TrackerConfig};
 
 const W: u32 = 320;
@@ -33,8 +33,7 @@ fn hand_with(near: impl Fn(i32, i32) -> Option<u16>) -> DepthFrame {
             }
         }
     }
-    DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
-        .expect("frame")
+    common::mm_frame(W, H, v)
 }
 
 fn tips(frame: &DepthFrame) -> Vec<([f32; 2], f32)> {
@@ -118,8 +117,7 @@ fn an_open_palm_tilted_back_has_its_fingertip_at_the_fingers_not_the_heel() {
             }
         }
     }
-    let frame = DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
-        .expect("frame");
+    let frame = common::mm_frame(W, H, v);
     let found = tips(&frame);
     assert_eq!(found.len(), 1, "one hand: {found:?}");
     let (tip, z) = found[0];

@@ -4,7 +4,7 @@
 
 mod common;
 
-use vts_camera::{DepthFrame, DepthKind, DepthSamples};
+use vts_camera::DepthFrame;
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -23,8 +23,7 @@ fn pushing_and_waiting(with_b: bool) -> DepthFrame {
     }
     common::ramp(&mut v, W, (100, 130), (120, 140), (800.0, 840.0));
     common::ramp(&mut v, W, (130, 200), (124, 136), (840.0, 1200.0));
-    DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
-        .expect("frame")
+    common::mm_frame(W, H, v)
 }
 
 #[test]

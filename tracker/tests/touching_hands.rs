@@ -5,7 +5,7 @@
 
 mod common;
 
-use vts_camera::{DepthFrame, DepthKind, DepthSamples};
+use vts_camera::DepthFrame;
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -26,8 +26,7 @@ fn side_by_side(with_b: bool) -> DepthFrame {
         common::ramp(&mut v, W, (140, 210), (120, 140), (1000.0, 1100.0));
         common::ramp(&mut v, W, (210, 290), (123, 137), (1101.0, 1300.0));
     }
-    DepthFrame::from_samples(W, H, common::MM, DepthKind::Z, DepthSamples::Unit16(v))
-        .expect("frame")
+    common::mm_frame(W, H, v)
 }
 
 #[test]

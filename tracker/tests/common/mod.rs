@@ -17,6 +17,11 @@ pub struct DrawnHand {
 
 pub const MM: DepthEncoding = DepthEncoding::Unit16 { unit_m: 0.001 };
 
+/// A `w × h` frame of z depths in whole millimetres (0: nothing measured), row by row.
+pub fn mm_frame(w: u32, h: u32, v: Vec<u16>) -> DepthFrame {
+    DepthFrame::from_samples(w, h, MM, DepthKind::Z, DepthSamples::Unit16(v)).expect("frame")
+}
+
 pub fn intrinsics(w: u32, h: u32) -> Intrinsics {
     Intrinsics::from_hfov(w, h, 44.0)
 }
@@ -42,8 +47,7 @@ pub fn drawn_frame(w: u32, h: u32, body_mm: f32, hands: &[DrawnHand], seq: u64) 
             }
         }
     }
-    let mut f =
-        DepthFrame::from_samples(w, h, MM, DepthKind::Z, DepthSamples::Unit16(v)).expect("frame");
+    let mut f = mm_frame(w, h, v);
     f.sequence = seq;
     f.timestamp_s = seq as f64 / 30.0;
     f
