@@ -158,6 +158,23 @@ pub static FALSE_HANDS_PER_MIN: Metric = of(
     |m, _| Some(m.false_hands_per_min),
 )
 .bounded(MAX);
+/// Phantom hands.
+pub static PHANTOM_HANDS: Metric = of(
+    "phantom_hands",
+    Count,
+    "",
+    "false hands with no hand there (the centroid 2.5 gates from every hand)",
+    |m, _| count(m.phantom_hands),
+);
+/// Phantom hands per minute.
+pub static PHANTOM_HANDS_PER_MIN: Metric = of(
+    "phantom_hands_per_min",
+    Value,
+    "1/min",
+    "false hands with no hand there (the centroid 2.5 gates from every hand), per minute",
+    |m, _| Some(m.phantom_hands_per_min),
+)
+.bounded(MAX);
 /// Recall.
 pub static RECALL: Metric = of(
     "recall",
@@ -390,6 +407,8 @@ pub static METRICS: &[&Metric] = &[
     &MISSES,
     &FALSE_HANDS,
     &FALSE_HANDS_PER_MIN,
+    &PHANTOM_HANDS,
+    &PHANTOM_HANDS_PER_MIN,
     &RECALL,
     &PRECISION,
     &MOTA,

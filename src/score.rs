@@ -31,6 +31,11 @@
 //! - Clicks in the truth: a touch down whose touch up (back through the plane) follows
 //!   within the tracker's `click_max_s`; tracker clicks are matched to them once each,
 //!   within `touch_window` frames of the touch up.
+//! - Phantom hands: false positives with no hand there, their centroid more than
+//!   2.5 gates ([`PHANTOM_GATES`]) from every truth hand's palm and fingertip (visible or
+//!   not): a body part, a wall or a second person reported as a hand, as a real frame's
+//!   false hand is one whose centre lies outside every annotated box. The other false
+//!   positives are a real hand whose fingertip was measured beyond the gate.
 //! - False hands per minute: the false positives over the scored time; ids per hand: the
 //!   distinct track ids ever matched to a truth hand, averaged over the hands that were
 //!   matched at all (1: one id the whole time).
@@ -45,6 +50,11 @@ use vts_sim::{HandTruth, Side as TruthSide, Truth};
 use vts_tracker::assoc::{assign, MAX};
 use vts_tracker::touch::ScreenMap;
 use vts_tracker::{EventKind, Output, Side as TrackerSide, TrackerConfig};
+
+/// An unmatched measured hand within this many gates of a truth hand's palm or fingertip
+/// is that hand, measured badly: a hand's centroid lies within a hand's length (17–21 cm,
+/// ANSUR II 2012) of its fingertip.
+pub const PHANTOM_GATES: f64 = 2.5;
 
 /// Scoring settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -124,6 +134,8 @@ pub struct Metrics {
     pub misses: usize,
     /// False positives.
     pub false_positives: usize,
+    /// False positives with no truth hand near their centroid (see [`PHANTOM_GATES`]).
+    pub phantom_hands: usize,
     /// Id switches.
     pub id_switches: usize,
     /// matched / truth hands.
@@ -181,6 +193,8 @@ pub struct Metrics {
     pub jitter_samples: usize,
     /// Reported hands no truth hand matched, per minute.
     pub false_hands_per_min: f64,
+    /// Phantom hands per minute of the scored time.
+    pub phantom_hands_per_min: f64,
     /// Track ids per scored truth hand (1: one id for as long as it was in view).
     pub ids_per_hand: Option<f64>,
     /// Lag of the pointer behind fast truth motion, frames.
@@ -325,16 +339,27 @@ pub fn score(
                 !scored(th)
                     && [th.fingertip_m, th.palm_m]
                         .iter()
-                        .any(|q| dist3(p, mm(*q)) <= 2.5 * cfg.gate_mm as f64)
+                        .any(|q| dist3(p, mm(*q)) <= PHANTOM_GATES * cfg.gate_mm as f64)
             })
         };
-        let fp = measured
+        let near_any = |p: [f32; 3]| {
+            t.hands.iter().any(|th| {
+                [th.fingertip_m, th.palm_m]
+                    .iter()
+                    .any(|q| dist3(p, mm(*q)) <= PHANTOM_GATES * cfg.gate_mm as f64)
+            })
+        };
+        let false_positives: Vec<_> = measured
             .iter()
             .zip(&taken)
             .filter(|((_, meas), &t)| !t && !near_unscored(meas.tip_mm))
+            .collect();
+        m.phantom_hands += false_positives
+            .iter()
+            .filter(|((_, meas), _)| !near_any(meas.centroid_mm))
             .count();
-        m.false_positives += fp;
-        hyps += fp;
+        m.false_positives += false_positives.len();
+        hyps += false_positives.len();
     }
     m.recall = ratio(m.matched, m.truth_hands);
     m.precision = ratio(m.matched, m.matched + m.false_positives);
@@ -359,6 +384,7 @@ pub fn score(
     }
     let minutes = m.frames as f64 / fps.max(1e-3) as f64 / 60.0;
     m.false_hands_per_min = per_minute(m.false_positives, minutes);
+    m.phantom_hands_per_min = per_minute(m.phantom_hands, minutes);
     let hands: Vec<usize> = (0..2)
         .map(|s| id_pairs.iter().filter(|((side, _), _)| *side == s).count())
         .filter(|&n| n > 0)

@@ -112,14 +112,20 @@ fn perfect_tracking_scores_perfectly() {
     assert_eq!(m.jitter_px, Some(0.0));
 }
 
-#[test]
-fn a_miss_and_a_false_positive_cost_mota() {
-    let t: Vec<_> = (0..4)
+/// `n` frames of one hand at `P`, tracked exactly.
+fn tracked_perfectly(n: usize) -> (Vec<Truth>, Vec<Output>) {
+    let t = (0..n)
         .map(|i| truth(i, vec![th(Side::Right, P, [160.0, 120.0])]))
         .collect();
-    let mut o: Vec<_> = (0..4)
+    let o = (0..n)
         .map(|i| output(i, vec![hand(1, P, [160.0, 120.0], [160.0, 120.0])], vec![]))
         .collect();
+    (t, o)
+}
+
+#[test]
+fn a_miss_and_a_false_positive_cost_mota() {
+    let (t, mut o) = tracked_perfectly(4);
     o[1].hands.clear(); // missed
     o[3].hands.push(hand(
         2,
@@ -134,6 +140,37 @@ fn a_miss_and_a_false_positive_cost_mota() {
     assert_eq!(m.precision, Some(0.75));
     // IDTP 3 of 4 truth + 4 hypotheses.
     assert_eq!(m.idf1, Some(0.75));
+}
+
+#[test]
+fn a_false_hand_with_no_hand_there_is_a_phantom_and_a_badly_measured_hand_is_not() {
+    let (t, mut o) = tracked_perfectly(4);
+    // Frame 1: the real hand, its fingertip measured 80 mm off (beyond the 60 mm gate) but
+    // its centroid on the hand.
+    let mut off = hand(1, [80.0, 0.0, 1000.0], [180.0, 120.0], [180.0, 120.0]);
+    if let Some(m) = off.measured.as_mut() {
+        m.centroid_mm = [20.0, 0.0, 1020.0];
+    }
+    o[1].hands = vec![off];
+    // Frame 2: a second hand 300 mm from the real one (an elbow, a leg): a phantom.
+    o[2].hands.push(hand(
+        2,
+        [300.0, 0.0, 1000.0],
+        [250.0, 120.0],
+        [250.0, 120.0],
+    ));
+    // Frame 3: one at 140 mm from the fingertip, within 2.5 gates: that hand, not a phantom.
+    o[3].hands.push(hand(
+        3,
+        [0.0, 140.0, 1000.0],
+        [160.0, 170.0],
+        [160.0, 170.0],
+    ));
+    let m = run(&t, &o);
+    assert_eq!((m.false_positives, m.phantom_hands), (3, 1));
+    let minutes = 4.0 / FPS as f64 / 60.0;
+    assert!((m.phantom_hands_per_min - 1.0 / minutes).abs() < 1e-9);
+    assert!((m.false_hands_per_min - 3.0 / minutes).abs() < 1e-9);
 }
 
 #[test]
