@@ -131,6 +131,7 @@ fn every_real_folder_imported_with_the_cli_tracks_as_the_case_recording() {
             .expect("cfg");
         // Hands are reported from their first frame, so a one-frame case shows them too.
         cfg.association.confirm_frames = 1;
+        cfg.association.confirm_frames_at_body = 1;
         let track = |rec: &Path, name: &str| {
             let out = dir.join(name);
             vts::track::track_recording(rec, cfg, &out, Default::default(), &mut |_, _| {})

@@ -52,9 +52,21 @@ pub struct AssocConfig {
     /// `coast_s` (a smaller value coasts as long as `coast_s`).
     pub hidden_coast_s: f32,
     /// Frames in a row a new track must be measured in before it is reported and
-    /// `entered` is sent (1: at once). A track that misses a frame before that is dropped:
-    /// a one-frame fragment never becomes a hand. Tracks already confirmed are not delayed.
+    /// `entered` is sent (1: at once), when it stands clearly in front of the body: its
+    /// nearest point at least `depth_step.close_gap_mm` nearer than the body's depth (the
+    /// torso's own front stands out less). A track that misses a frame before that is
+    /// dropped: a fragment seen for fewer frames never becomes a hand. Tracks already
+    /// confirmed are not delayed, and a new hand's touch is placed from its first frame on.
+    /// With no body depth (a surface band) this count holds for every track.
     pub confirm_frames: u32,
+    /// The same for a new track at the body's depth (nearer than it by less than
+    /// `depth_step.close_gap_mm`, or behind it), where a limb's elbow, forearm or leg
+    /// passes a hand's tests for a moment as it moves: the default 3 (100 ms at 30 fps,
+    /// the ~100 ms at which a user sees a delay, Card, Moran & Newell 1983) is the usual
+    /// three-hit track initiation. Each of the library's four such phantoms lasted two
+    /// frames; a real hand beside the body is reported one frame later than one in front of
+    /// it. At least `confirm_frames`.
+    pub confirm_frames_at_body: u32,
 }
 
 impl Default for AssocConfig {
@@ -65,6 +77,7 @@ impl Default for AssocConfig {
             coast_s: 0.5,
             hidden_coast_s: 2.0,
             confirm_frames: 2,
+            confirm_frames_at_body: 3,
         }
     }
 }
@@ -364,6 +377,14 @@ impl TrackerConfig {
                 key: "association.confirm_frames",
                 value: self.association.confirm_frames.to_string(),
                 expected: "1 to 30 frames",
+            });
+        }
+        let a = &self.association;
+        if !(a.confirm_frames..=30).contains(&a.confirm_frames_at_body) {
+            return Err(TrackerError::Config {
+                key: "association.confirm_frames_at_body",
+                value: a.confirm_frames_at_body.to_string(),
+                expected: "association.confirm_frames to 30 frames",
             });
         }
         self.validate_planes()?;

@@ -173,9 +173,7 @@ impl TouchTracker {
             _ => f32::NEG_INFINITY,
         };
         let decisive = cfg.decisive_sd > 0.0 && beyond > cfg.decisive_sd * sd_mm;
-        self.history[self.head] = (d_touch, pointer_px, pointer_mm);
-        self.head = (self.head + 1) % HISTORY;
-        self.len = (self.len + 1).min(HISTORY);
+        self.remember(d_touch, pointer_px, pointer_mm);
         let mut out = TouchStep::Move(self.state);
         if target == self.state {
             self.pending_frames = 0;
@@ -207,6 +205,19 @@ impl TouchTracker {
             }
         }
         out
+    }
+
+    /// One measured frame of a hand not yet confirmed: only remembered, so that a touch it
+    /// makes as soon as it is confirmed lands where the finger pointed before the push (or
+    /// crossed the plane), not where the first confirmed frame found it. Decides nothing.
+    pub fn observe(&mut self, cfg: &TouchConfig, tip_mm: [f32; 3], px: [f32; 2], mm: [f32; 3]) {
+        self.remember(cfg.touch.signed_distance(tip_mm), px, mm);
+    }
+
+    fn remember(&mut self, d_touch: f32, px: [f32; 2], mm: [f32; 3]) {
+        self.history[self.head] = (d_touch, px, mm);
+        self.head = (self.head + 1) % HISTORY;
+        self.len = (self.len + 1).min(HISTORY);
     }
 
     /// Where the touch that begins now lands (the history holds this frame): the pointer

@@ -362,14 +362,36 @@ impl Tracker {
         let image = [self.width as f32, self.height as f32];
         self.tracks.retire(&self.cfg, image, fresh, &mut sink);
         self.tracks.spawn(&self.cfg, blobs, &taken, &self.screen);
-        self.tracks
-            .confirm(&self.cfg, self.scratch.key.mean_x, &mut sink);
-        for tr in self.tracks.iter_mut().filter(|tr| tr.confirmed) {
-            let hand = hand_step(&self.cfg, &self.rays, &self.screen, tr, blobs, &mut sink);
-            out.hands.push(hand);
+        let body = (self.scratch.key.mean_x, self.segment_stats.body_mm);
+        self.tracks.confirm(&self.cfg, body, blobs, &mut sink);
+        for tr in self.tracks.iter_mut() {
+            if tr.confirmed {
+                let hand = hand_step(&self.cfg, &self.rays, &self.screen, tr, blobs, &mut sink);
+                out.hands.push(hand);
+            } else if tr.matched.is_some() {
+                let (tip_mm, _, px, pointer_mm) = pointer(&self.cfg, &self.rays, tr);
+                tr.touch.observe(&self.cfg.touch, tip_mm, px, pointer_mm);
+            }
         }
         Ok(&self.output)
     }
+}
+
+/// A track's fingertip at its filtered depth (what the planes read) with that depth's
+/// standard deviation (mm; infinite: unfiltered), and its pointer in pixels and at that
+/// depth (camera frame, mm).
+fn pointer(
+    cfg: &TrackerConfig,
+    rays: &PixelRays,
+    tr: &Track,
+) -> ([f32; 3], f32, [f32; 2], [f32; 3]) {
+    let px = tr.filter.position();
+    let (tip_mm, sd_mm) = if cfg.depth_filter.enabled {
+        (tr.depth.place(tr.last_tip_mm), tr.depth.sd_mm())
+    } else {
+        (tr.last_tip_mm, f32::INFINITY)
+    };
+    (tip_mm, sd_mm, px, rays.point_at_mm(px[0], px[1], tip_mm[2]))
 }
 
 /// One confirmed hand's pointer, touch step and events for this frame.
@@ -381,14 +403,7 @@ fn hand_step(
     blobs: &[Blob],
     sink: &mut EventSink,
 ) -> HandOutput {
-    let px = tr.filter.position();
-    // The fingertip at its filtered depth: what the planes and the pointer's depth read.
-    let (tip_mm, sd_mm) = if cfg.depth_filter.enabled {
-        (tr.depth.place(tr.last_tip_mm), tr.depth.sd_mm())
-    } else {
-        (tr.last_tip_mm, f32::INFINITY)
-    };
-    let pointer_mm = rays.point_at_mm(px[0], px[1], tip_mm[2]);
+    let (tip_mm, sd_mm, px, pointer_mm) = pointer(cfg, rays, tr);
     tr.last_mapped = screen.map(pointer_mm);
     let measured = tr.matched.map(|mi| Measured::from(&blobs[mi]));
     if measured.is_some() {

@@ -255,14 +255,35 @@ impl Tracks {
     /// a side a confirmed track holds goes to the other hand. Tentative tracks claim no side,
     /// so a fragment that never confirms (an elbow before the hand) cannot push the hand
     /// onto the wrong one.
-    pub fn confirm(&mut self, cfg: &TrackerConfig, body_x: f32, sink: &mut EventSink) {
+    ///
+    /// A track is confirmed after `confirm_frames` when its blob this frame stands clearly
+    /// in front of the body (`body_mm`, none: not known), after `confirm_frames_at_body`
+    /// otherwise (see [`crate::config::AssocConfig`]).
+    pub fn confirm(
+        &mut self,
+        cfg: &TrackerConfig,
+        (body_x, body_mm): (f32, Option<u16>),
+        blobs: &[Blob],
+        sink: &mut EventSink,
+    ) {
+        let a = &cfg.association;
         for i in 0..self.list.len() {
             let tr = &mut self.list[i];
             if tr.confirmed {
                 continue;
             }
             tr.seen += 1;
-            if tr.seen < cfg.association.confirm_frames {
+            let at_body = body_mm.is_some_and(|body| {
+                tr.matched.and_then(|mi| blobs.get(mi)).is_some_and(|b| {
+                    (body as f32 - b.nearest_mm as f32) < cfg.depth_step.close_gap_mm
+                })
+            });
+            let needed = if at_body {
+                a.confirm_frames_at_body
+            } else {
+                a.confirm_frames
+            };
+            if tr.seen < needed {
                 continue;
             }
             let by_position = if tr.last_px[0] > body_x {

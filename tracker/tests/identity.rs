@@ -223,3 +223,35 @@ fn a_hand_that_leaves_the_view_is_gone_as_soon_as_it_is_predicted_outside() {
         "left at frame {left_at}, last seen at frame 36"
     );
 }
+
+#[test]
+fn a_new_hand_at_the_bodys_depth_is_confirmed_a_frame_later_than_one_in_front_of_it() {
+    // The body slab is at 1400 mm. A hand 440 mm in front of it (its nearest point) is
+    // reported on its second frame; one held against it, its nearest point 90 mm nearer
+    // (less than `close_gap_mm`: at the body's depth, where an elbow or a leg can pass a
+    // hand's tests for a moment), on its third.
+    let cfg = TrackerConfig::default();
+    let a = cfg.association;
+    assert!(a.confirm_frames_at_body > a.confirm_frames);
+    assert_eq!(cfg.depth_step.close_gap_mm, 100.0);
+    for (x, z_mm, frames) in [
+        (160.0, 970.0, a.confirm_frames),
+        (160.0, 1320.0, a.confirm_frames_at_body),
+    ] {
+        let (per_frame, events) = track(6, |_| {
+            vec![DrawnHand {
+                z_mm,
+                dome_mm: 10.0,
+                ..hand(x, 120.0)
+            }]
+        });
+        let entered = events.iter().find(|e| e.1 == EventKind::Entered);
+        assert_eq!(
+            entered.map(|e| e.0),
+            Some(frames as u64 - 1),
+            "hand at {z_mm} mm: {events:?}"
+        );
+        assert!(per_frame[frames as usize - 2].is_empty());
+        assert_eq!(per_frame[5].len(), 1, "hand at {z_mm} mm: {per_frame:?}");
+    }
+}
