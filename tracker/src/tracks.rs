@@ -1,8 +1,10 @@
 //! Track lifecycle: spawn, confirm, coast, re-acquire, retire.
 //!
 //! A measured hand no track continues spawns a *tentative* track. Measured
-//! `confirm_frames` frames in a row, it is *confirmed*: reported, with `entered`; a
-//! tentative track that misses a frame was a fragment and goes without a word. A confirmed
+//! `confirm_frames` frames in a row (`confirm_frames_at_body` while it stands at the body's
+//! depth, where a moving elbow or leg can pass for a hand for a moment), it is *confirmed*:
+//! reported, with `entered`; a tentative track that misses a frame was a fragment and goes
+//! without a word. Its frames before that already fill its touch history. A confirmed
 //! track that misses frames *coasts* on its filter's prediction while its gate widens
 //! ([`crate::assoc::Gate`]); a hand seen where it predicts within `coast_s` re-acquires it
 //! and keeps its id and side. After `coast_s`, or as soon as it is predicted outside the

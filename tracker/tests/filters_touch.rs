@@ -341,3 +341,33 @@ fn a_hand_sweeping_in_touches_where_it_crossed_a_push_where_it_pointed() {
     let pushed = down_moving_along(5.0);
     assert_eq!(pushed, [5.0, 0.0, 990.0]);
 }
+
+#[test]
+fn frames_observed_before_confirmation_place_the_first_touch() {
+    // A new hand pushes from 1000 mm in 25 mm steps; it is confirmed (stepped) only from the
+    // frame it is already 25 mm through the plane (925 mm, frame 3). Observed before, the
+    // touch lands where it pointed at the last frame at least 30 mm in front of the plane
+    // (1000 mm, frame 0; the pointer slides a pixel a frame); unobserved, the history holds
+    // no frame before the push and the touch lands where the confirmed hand was found,
+    // already through.
+    let cfg = touch_cfg();
+    let z = [1000.0, 975.0, 950.0, 925.0, 900.0, 900.0];
+    let first_down = |observe: bool| {
+        let mut t = TouchTracker::default();
+        for (i, &zi) in z.iter().enumerate() {
+            let (p, px) = ([0.0, 0.0, zi], [i as f32, 0.0]);
+            if i < 3 {
+                if observe {
+                    t.observe(&cfg, p, px, p);
+                }
+                continue;
+            }
+            if let TouchStep::Down { px, .. } = t.step(&cfg, i as f64 / 30.0, (p, 1.0), px, p) {
+                return Some((i, px));
+            }
+        }
+        None
+    };
+    assert_eq!(first_down(true), Some((3, [0.0, 0.0])));
+    assert_eq!(first_down(false), Some((3, [3.0, 0.0])));
+}

@@ -234,15 +234,15 @@ fn a_new_hand_at_the_bodys_depth_is_confirmed_a_frame_later_than_one_in_front_of
     let a = cfg.association;
     assert!(a.confirm_frames_at_body > a.confirm_frames);
     assert_eq!(cfg.depth_step.close_gap_mm, 100.0);
-    for (x, z_mm, frames) in [
-        (160.0, 970.0, a.confirm_frames),
-        (160.0, 1320.0, a.confirm_frames_at_body),
+    for (z_mm, frames) in [
+        (970.0, a.confirm_frames),
+        (1320.0, a.confirm_frames_at_body),
     ] {
         let (per_frame, events) = track(6, |_| {
             vec![DrawnHand {
                 z_mm,
                 dome_mm: 10.0,
-                ..hand(x, 120.0)
+                ..hand(160.0, 120.0)
             }]
         });
         let entered = events.iter().find(|e| e.1 == EventKind::Entered);
