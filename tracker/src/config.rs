@@ -65,7 +65,7 @@ pub struct AssocConfig {
     /// the ~100 ms at which a user sees a delay, Card, Moran & Newell 1983) is the usual
     /// three-hit track initiation. Each of the library's four such phantoms lasted two
     /// frames; a real hand beside the body is reported one frame later than one in front of
-    /// it. At least `confirm_frames`.
+    /// it. Never less than `confirm_frames` (a smaller value counts as `confirm_frames`).
     pub confirm_frames_at_body: u32,
 }
 
@@ -380,11 +380,11 @@ impl TrackerConfig {
             });
         }
         let a = &self.association;
-        if !(a.confirm_frames..=30).contains(&a.confirm_frames_at_body) {
+        if !(1..=30).contains(&a.confirm_frames_at_body) {
             return Err(TrackerError::Config {
                 key: "association.confirm_frames_at_body",
                 value: a.confirm_frames_at_body.to_string(),
-                expected: "association.confirm_frames to 30 frames",
+                expected: "1 to 30 frames",
             });
         }
         self.validate_planes()?;

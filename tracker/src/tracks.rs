@@ -281,7 +281,7 @@ impl Tracks {
                 })
             });
             let needed = if at_body {
-                a.confirm_frames_at_body
+                a.confirm_frames_at_body.max(a.confirm_frames)
             } else {
                 a.confirm_frames
             };

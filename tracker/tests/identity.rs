@@ -24,20 +24,19 @@ fn hand(x: f32, y: f32) -> DrawnHand {
 /// every `entered` and `left`.
 type Tracked = (Vec<Vec<(u32, Side, f32)>>, Vec<(u64, EventKind, u32)>);
 
-/// A default tracker of 320×240 frames.
-fn tracker() -> Tracker {
-    Tracker::new(
-        TrackerConfig::default(),
-        common::intrinsics(320, 240),
-        320,
-        240,
-    )
-    .expect("tracker")
+/// A tracker of 320×240 frames with `cfg`.
+fn tracker_with(cfg: TrackerConfig) -> Tracker {
+    Tracker::new(cfg, common::intrinsics(320, 240), 320, 240).expect("tracker")
 }
 
-/// Runs the tracker over `n` frames of `hands_at(i)`.
+/// Runs a default tracker over `n` frames of `hands_at(i)`.
 fn track(n: u64, hands_at: impl Fn(u64) -> Vec<DrawnHand>) -> Tracked {
-    let mut t = tracker();
+    track_with(TrackerConfig::default(), n, hands_at)
+}
+
+/// Runs a tracker with `cfg` over `n` frames of `hands_at(i)`.
+fn track_with(cfg: TrackerConfig, n: u64, hands_at: impl Fn(u64) -> Vec<DrawnHand>) -> Tracked {
+    let mut t = tracker_with(cfg);
     let (mut per_frame, mut events) = (vec![], vec![]);
     for i in 0..n {
         let out = t
@@ -195,7 +194,7 @@ fn a_hand_that_leaves_the_view_is_gone_as_soon_as_it_is_predicted_outside() {
     // prediction passes the image's edge (x = 320) 4 frames later. It leaves then, not
     // after coast_s (15 frames), and is not reported coasting outside the image meanwhile.
     let x = |i: u64| 80.0 + i as f32 * 6.0;
-    let mut t = tracker();
+    let mut t = tracker_with(TrackerConfig::default());
     let mut left_at = None;
     for i in 0..60u64 {
         let hands = if x(i) <= 296.0 {
@@ -254,4 +253,21 @@ fn a_new_hand_at_the_bodys_depth_is_confirmed_a_frame_later_than_one_in_front_of
         assert!(per_frame[frames as usize - 2].is_empty());
         assert_eq!(per_frame[5].len(), 1, "hand at {z_mm} mm: {per_frame:?}");
     }
+    // A count at the body smaller than `confirm_frames` counts as `confirm_frames`.
+    let mut cfg = TrackerConfig::default();
+    (
+        cfg.association.confirm_frames,
+        cfg.association.confirm_frames_at_body,
+    ) = (4, 2);
+    let (_, events) = track_with(cfg, 6, |_| {
+        vec![DrawnHand {
+            z_mm: 1320.0,
+            dome_mm: 10.0,
+            ..hand(160.0, 120.0)
+        }]
+    });
+    assert_eq!(
+        events.first().map(|e| (e.0, e.1)),
+        Some((3, EventKind::Entered))
+    );
 }
