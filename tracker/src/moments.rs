@@ -11,7 +11,12 @@
 //!   as the mean of the pixels within `tip_band_mm` of the best value (its pixel position),
 //!   moved along the criterion's gradient to the mean value of the band's nearest half (at
 //!   most 4 pixels: the apex of the fingertip's dome, where the band's mean lies up to
-//!   10 mm behind it); its 3D point (mm).
+//!   10 mm behind it); its 3D point (mm). When fewer than 4 pixels lie within the band (the
+//!   best value is a noisy pixel standing out of the rest: at 2.5 m one pixel is 6 mm and
+//!   the depth scatters by 10 mm after the median), the pixel position is the mean of the
+//!   pixels up to the 4th-best value instead, and the 3D point is moved across to it at
+//!   the same depth: an order statistic, so that no single pixel decides where the
+//!   fingertip is, while its depth still comes from the nearest samples.
 //!
 //! Nearest the plane is the fingertip of a hand pointing at the plane, but not of an open
 //! palm facing the camera: a palm tilted back by a few degrees puts its heel nearest, 5–10 cm
@@ -154,11 +159,17 @@ pub fn measure(
         0.0
     };
     let (mut tu, mut tv, mut tp, mut tn) = (0.0f64, 0.0f64, [0.0f64; 3], 0u32);
+    // The band, and the values up to the `TIP_DEPTH_SAMPLES`-th best when it holds fewer.
+    let band = best + tip_band_mm;
+    let wide = smallest[(TIP_DEPTH_SAMPLES - 1).min((count as usize).saturating_sub(1))];
+    let wide = if wide.is_finite() {
+        wide.max(band)
+    } else {
+        band
+    };
+    let (mut wu, mut wv, mut wn) = (0.0f64, 0.0f64, 0u32);
     for y in y0..=y1 {
-        if row_best
-            .get(y - y0)
-            .is_some_and(|&r| r > best + tip_band_mm)
-        {
+        if row_best.get(y - y0).is_some_and(|&r| r > wide) {
             continue;
         }
         let (lr, dr) = (&labels.row(y)[x0..=x1], &depth.row(y)[x0..=x1]);
@@ -167,7 +178,13 @@ pub fn measure(
                 continue;
             }
             let p = rays.point_mm(x0 + i, y, z as f32);
-            if tip.value(touch, p) <= best + tip_band_mm {
+            let v = tip.value(touch, p);
+            if v <= wide {
+                wu += (x0 + i) as f64;
+                wv += y as f64;
+                wn += 1;
+            }
+            if v <= band {
                 tu += (x0 + i) as f64;
                 tv += y as f64;
                 for a in 0..3 {
@@ -188,7 +205,12 @@ pub fn measure(
     let apex = smallest[..n_near].iter().sum::<f32>() / n_near as f32;
     let lift = tip.value(touch, band_mean) - apex;
     let up = tip.gradient(touch, band_mean);
-    let tip_mm = [0, 1, 2].map(|a| band_mean[a] - up[a] * lift);
+    let mut tip_mm = [0, 1, 2].map(|a| band_mean[a] - up[a] * lift);
+    let mut tip_px = [(tu / tn) as f32, (tv / tn) as f32];
+    if wide > band && wn > 0 {
+        tip_px = [(wu / wn as f64) as f32, (wv / wn as f64) as f32];
+        tip_mm = rays.point_at_mm(tip_px[0], tip_px[1], tip_mm[2]);
+    }
     Blob {
         label,
         area_px: c.area,
@@ -196,7 +218,7 @@ pub fn measure(
         centroid_px,
         centroid_mm: rays.point_at_mm(centroid_px[0], centroid_px[1], mean_z),
         orientation_rad: orientation as f32,
-        tip_px: [(tu / tn) as f32, (tv / tn) as f32],
+        tip_px,
         tip_mm,
         nearest_mm: if count > 0 { nearest } else { 0 },
         bbox_px: c.bbox,
@@ -205,8 +227,67 @@ pub fn measure(
 
 #[cfg(test)]
 mod tests {
-    use super::insert_smallest;
+    use super::*;
     use proptest::prelude::*;
+    use vts_camera::Intrinsics;
+
+    /// A 21 × 21-pixel patch at `z(x, y)` mm (0: none) in a 64 × 64 image, measured nearest
+    /// the plane z = 500 mm: its fingertip pixel and 3D point.
+    fn tip_of(z: impl Fn(usize, usize) -> u16) -> ([f32; 2], [f32; 3]) {
+        let (w, h) = (64, 64);
+        let mut rays = PixelRays::default();
+        rays.prepare(&Intrinsics::from_hfov(w as u32, h as u32, 44.0), w, h);
+        let (mut labels, mut depth) = (Image::<u32>::new(w, h), DepthImage::new(w, h));
+        let mut c = Component {
+            bbox: [20, 20, 40, 40],
+            value: 1,
+            ..Component::default()
+        };
+        for y in 20..=40 {
+            for x in 20..=40 {
+                labels.row_mut(y)[x] = 1;
+                depth.row_mut(y)[x] = z(x, y);
+                c.area += 1;
+                (c.sx, c.sy) = (c.sx + x as f64, c.sy + y as f64);
+                (c.sxx, c.syy, c.sxy) = (
+                    c.sxx + (x * x) as f64,
+                    c.syy + (y * y) as f64,
+                    c.sxy + (x * y) as f64,
+                );
+            }
+        }
+        let plane = Plane::at_z(500.0);
+        let b = measure(
+            1,
+            &c,
+            &labels,
+            &depth,
+            &rays,
+            &plane,
+            TipCriterion::NearestPlane,
+            15.0,
+        );
+        (b.tip_px, b.tip_mm)
+    }
+
+    #[test]
+    fn a_single_noisy_pixel_does_not_decide_where_the_fingertip_is() {
+        // A slope rising toward x = 40 (5 mm a column nearer), its nearest column the
+        // fingertip. One pixel at (22, 30), on the far side, reads 30 mm nearer than anything
+        // (noise): within 15 mm of it lies no other pixel, so the position is read up to the
+        // 4th-best value, the near column; the depth stays the nearest sample's.
+        let slope = |x: usize, _y: usize| 1000 - 5 * x as u16;
+        let (px, mm) = tip_of(|x, y| if (x, y) == (22, 30) { 770 } else { slope(x, y) });
+        assert!(px[0] > 39.0, "the fingertip is on the near edge: {px:?}");
+        assert!((mm[2] - 770.0).abs() < 1.0, "its depth: {mm:?}");
+        // Without the noisy pixel the band holds the 4 nearest columns (84 pixels) and the
+        // rule does not apply: the mean of columns 37-40.
+        let (clean, _) = tip_of(slope);
+        assert!(
+            (clean[0] - 38.5).abs() < 0.6 && (clean[1] - 30.0).abs() < 0.1,
+            "{clean:?}"
+        );
+    }
 
     proptest! {
         #[test]
