@@ -12,8 +12,8 @@
 //!   moved along the criterion's gradient to the mean value of the band's nearest half (at
 //!   most 4 pixels: the apex of the fingertip's dome, where the band's mean lies up to
 //!   10 mm behind it); its 3D point (mm). When fewer than 4 pixels lie within the band (the
-//!   best value is a noisy pixel standing out of the rest: at 2.5 m one pixel is 6 mm and
-//!   the depth scatters by 10 mm after the median), the pixel position is the mean of the
+//!   best value is a noisy pixel standing out of the rest: with the zcam at 2.5 m one pixel
+//!   is 6 mm and the depth scatters by 10 mm after the median), the pixel position is the mean of the
 //!   pixels up to the 4th-best value instead, and the 3D point is moved across to it at
 //!   the same depth: an order statistic, so that no single pixel decides where the
 //!   fingertip is, while its depth still comes from the nearest samples.
