@@ -334,32 +334,25 @@ pub fn score(
         // A measured hand near a visible hand that is not scored (a hand at rest, one on its
         // way up, one with its fingertip hidden) is that hand, not a false positive, though it
         // is not scored either.
-        let near_unscored = |p: [f32; 3]| {
-            visible.iter().any(|th| {
-                !scored(th)
-                    && [th.fingertip_m, th.palm_m]
-                        .iter()
-                        .any(|q| dist3(p, mm(*q)) <= PHANTOM_GATES * cfg.gate_mm as f64)
-            })
+        let near = |th: &HandTruth, p: [f32; 3]| {
+            [th.fingertip_m, th.palm_m]
+                .iter()
+                .any(|q| dist3(p, mm(*q)) <= PHANTOM_GATES * cfg.gate_mm as f64)
         };
-        let near_any = |p: [f32; 3]| {
-            t.hands.iter().any(|th| {
-                [th.fingertip_m, th.palm_m]
-                    .iter()
-                    .any(|q| dist3(p, mm(*q)) <= PHANTOM_GATES * cfg.gate_mm as f64)
-            })
-        };
-        let false_positives: Vec<_> = measured
-            .iter()
-            .zip(&taken)
-            .filter(|((_, meas), &t)| !t && !near_unscored(meas.tip_mm))
-            .collect();
-        m.phantom_hands += false_positives
-            .iter()
-            .filter(|((_, meas), _)| !near_any(meas.centroid_mm))
-            .count();
-        m.false_positives += false_positives.len();
-        hyps += false_positives.len();
+        for ((_, meas), _) in measured.iter().zip(&taken).filter(|(_, &t)| !t) {
+            if visible
+                .iter()
+                .any(|th| !scored(th) && near(th, meas.tip_mm))
+            {
+                continue;
+            }
+            m.false_positives += 1;
+            hyps += 1;
+            // No hand of the truth near its centroid, visible or not: a phantom.
+            if !t.hands.iter().any(|th| near(th, meas.centroid_mm)) {
+                m.phantom_hands += 1;
+            }
+        }
     }
     m.recall = ratio(m.matched, m.truth_hands);
     m.precision = ratio(m.matched, m.matched + m.false_positives);

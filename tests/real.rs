@@ -14,13 +14,9 @@ use vts_camera::output::Replace;
 use vts_camera::recording::Recording;
 use vts_tracker::TrackerConfig;
 
-fn cases() -> Vec<LoadedCase> {
-    common::real_cases()
-}
-
 #[test]
 fn every_real_case_finds_exactly_the_annotated_hands_with_the_default_tracker() {
-    for c in cases() {
+    for c in common::real_cases() {
         let cfg = c
             .case
             .tracker_config(&TrackerConfig::default())
@@ -39,7 +35,7 @@ fn every_real_case_finds_exactly_the_annotated_hands_with_the_default_tracker() 
 #[test]
 fn every_real_folder_imports_into_a_recording_that_reads_back() {
     let tmp = tempfile::tempdir().expect("tmp");
-    for c in cases() {
+    for c in common::real_cases() {
         let files: Vec<_> = c.frames.iter().map(|f| f.files.clone()).collect();
         let out: PathBuf = tmp.path().join(c.case.name.replace('/', "-"));
         vts_camera::import::import_png(&files, &c.import, &out, Replace::Ours).expect("import");
@@ -119,7 +115,7 @@ fn import_with_the_cli(c: &LoadedCase, dir: &Path) -> PathBuf {
 #[test]
 fn every_real_folder_imported_with_the_cli_tracks_as_the_case_recording() {
     let tmp = tempfile::tempdir().expect("tmp");
-    for c in cases() {
+    for c in common::real_cases() {
         let dir = tmp.path().join(c.case.name.replace('/', "-"));
         let by_hand = dir.join("case");
         let files: Vec<_> = c.frames.iter().map(|f| f.files.clone()).collect();

@@ -14,10 +14,6 @@ use vts::real::{AnnotatedFrame, LoadedCase};
 use vts_camera::{DepthFrame, DepthSamples, Intrinsics};
 use vts_tracker::TrackerConfig;
 
-fn cases() -> Vec<LoadedCase> {
-    common::real_cases()
-}
-
 /// A frame's depth and amplitude as plain 16-bit images (the real cases are 16-bit PNGs).
 fn planes(f: &DepthFrame) -> (Vec<u16>, Option<Vec<u16>>) {
     let depth = match f.samples() {
@@ -162,7 +158,7 @@ fn variants(c: &LoadedCase) -> Vec<Variant> {
 #[test]
 fn the_real_frames_mirrored_coarser_speckled_or_cut_still_give_exactly_their_hands() {
     let mut failed = Vec::new();
-    for c in cases() {
+    for c in common::real_cases() {
         let cfg = c
             .case
             .tracker_config(&TrackerConfig::default())
