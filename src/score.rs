@@ -7,7 +7,11 @@
 //! - A truth hand is *visible* when at least `min_visible_px` of its pixels are in view and
 //!   its fingertip is inside the image, and *scored* when its fingertip is also not hidden
 //!   (the truth's `fingertip_visible`) and the hand is raised: not hanging at rest (the
-//!   truth's `at_rest`) and its fingertip nearer than `raised_m` behind the hover plane. The
+//!   truth's `at_rest`), its fingertip nearer than `raised_m` behind the hover plane and at
+//!   least `clear_of_body_m` (10 cm) clear of the torso, head and legs (the truth's
+//!   `body_clearance_m`): a hand on its way up past the hip or the belly, where no depth
+//!   step parts it from the body, is not yet held up to the screen (10 cm is two thirds of
+//!   the close-to-body scenario's 15 cm; a hand hanging at rest is 5 cm from the thigh). The
 //!   tracker's measured hands are matched to the visible truth hands each frame by the least
 //!   total 3D fingertip distance within `gate_mm`. A match with a scored hand is a true
 //!   positive; a match with a visible hand that is not scored (a hand at rest, say, or one
@@ -66,6 +70,8 @@ pub struct ScoreConfig {
     pub min_visible_px: u32,
     /// A hand is scored while its fingertip is nearer than this behind the hover plane, m.
     pub raised_m: f32,
+    /// ... and at least this clear of the body (the truth's `body_clearance_m`), m.
+    pub clear_of_body_m: f32,
     /// Touch downs match within this many frames.
     pub touch_window: u64,
     /// The truth is still while its fingertip moves less than this per frame, mm.
@@ -82,6 +88,7 @@ impl Default for ScoreConfig {
             gate_mm: 60.0,
             min_visible_px: 30,
             raised_m: 0.25,
+            clear_of_body_m: 0.1,
             touch_window: 2,
             still_mm: 1.0,
             fast_mps: 0.5,
@@ -268,6 +275,7 @@ pub fn score(
         let scored = |th: &HandTruth| {
             th.fingertip_visible
                 && !th.at_rest
+                && th.body_clearance_m >= cfg.clear_of_body_m
                 && hover.signed_distance(mm(th.fingertip_m)) < cfg.raised_m * 1000.0
         };
         let measured: Vec<_> = o

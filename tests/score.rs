@@ -21,6 +21,7 @@ fn th(side: Side, tip_mm: [f32; 3], px: [f32; 2]) -> HandTruth {
         plane_distance_m: vec![m[2] - 1.05, m[2] - 0.95],
         reached: true,
         at_rest: false,
+        body_clearance_m: vts_sim::CLEARANCE_MAX_M,
     }
 }
 
@@ -253,6 +254,48 @@ fn a_hand_at_rest_is_neither_scored_nor_a_false_positive() {
         .collect();
     let m = run(&t, &o);
     assert_eq!((m.truth_hands, m.false_positives, m.mota), (0, 0, None));
+}
+
+#[test]
+fn a_hand_passing_the_hip_is_scored_only_once_it_is_clear_of_the_body() {
+    // In the interaction zone (0.05 m behind the hover plane), found on every frame; its
+    // fingertip 4, 9, 10 and 30 cm clear of the torso.
+    let tip = [0.0, 100.0, 1100.0];
+    let clear = [0.04, 0.09, 0.10, 0.30];
+    let t: Vec<_> = clear
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| {
+            let mut h = th(Side::Left, tip, [160.0, 140.0]);
+            h.body_clearance_m = c;
+            truth(i, vec![h])
+        })
+        .collect();
+    let o: Vec<_> = (0..clear.len())
+        .map(|i| {
+            output(
+                i,
+                vec![hand(1, tip, [160.0, 140.0], [160.0, 140.0])],
+                vec![],
+            )
+        })
+        .collect();
+    let m = run(&t, &o);
+    // The first two frames count neither way: not misses, and the detection no false hand.
+    assert_eq!((m.truth_hands, m.matched, m.false_positives), (2, 2, 0));
+    // Not found while still on the body: no miss either.
+    let o: Vec<_> = (0..clear.len())
+        .map(|i| {
+            let hands = if i < 2 {
+                vec![]
+            } else {
+                vec![hand(1, tip, [160.0, 140.0], [160.0, 140.0])]
+            };
+            output(i, hands, vec![])
+        })
+        .collect();
+    let m = run(&t, &o);
+    assert_eq!((m.truth_hands, m.misses), (2, 0));
 }
 
 /// A truth fingertip that pushes through the touch plane (950 mm) at frame 5 and comes

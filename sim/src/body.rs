@@ -137,8 +137,10 @@ impl BodyParams {
 /// What a segment belongs to (for the ground-truth label image).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Part {
-    /// Torso, head, arms, legs.
+    /// Torso, head, legs.
     Body,
+    /// Upper arm or forearm of one side.
+    Arm(Side),
     /// Palm or finger of one hand.
     Hand(Side),
 }
@@ -152,7 +154,7 @@ pub struct Segment {
     pub joint: usize,
     /// Geometry in the joint frame.
     pub mesh: Mesh,
-    /// Body or hand.
+    /// Body, arm or hand.
     pub part: Part,
 }
 
@@ -356,7 +358,7 @@ impl BodyModel {
                 format!("{pre}_upper_arm"),
                 sh,
                 limb(upper_arm, 0.027 * h, 0.021 * h, n(28), n(7)),
-                Part::Body,
+                Part::Arm(side),
             );
             let el = sk.add(
                 &format!("{pre}_elbow"),
@@ -369,7 +371,7 @@ impl BodyModel {
                 format!("{pre}_forearm"),
                 el,
                 limb(forearm, 0.02 * h, 0.0145 * h, n(28), n(7)),
-                Part::Body,
+                Part::Arm(side),
             );
             let wr = sk.add(
                 &format!("{pre}_wrist"),

@@ -33,7 +33,7 @@ pub use body::{BodyParams, Effector, Side};
 pub use objects::{Label, Material};
 pub use scene::{Scene, SceneSpec};
 pub use simulator::{SimConfig, SimSource, Simulator};
-pub use truth::{HandTruth, TouchPlane, Truth};
+pub use truth::{HandTruth, TouchPlane, Truth, CLEARANCE_MAX_M};
 
 /// What can go wrong building or running a simulation.
 #[derive(Debug, thiserror::Error)]

@@ -67,4 +67,7 @@ pub struct ObjectInfo {
     /// Diffuse reflectance at the sensor's wavelength, 0–1 (the material's, unless the
     /// scenario overrides it).
     pub albedo: f32,
+    /// The person (their index in the scenario) and the part of them this is; `None` for
+    /// the room and props.
+    pub person: Option<(usize, crate::body::Part)>,
 }

@@ -108,6 +108,7 @@ impl Scene {
                         }
                         (None, m) => m.albedo(),
                     },
+                    person: None,
                 },
                 &mut meshes,
                 &mut objects,
@@ -139,6 +140,7 @@ impl Scene {
                         label,
                         material,
                         albedo,
+                        person: Some((i, s.part)),
                     },
                     &mut meshes,
                     &mut objects,
@@ -163,6 +165,7 @@ impl Scene {
                     label: Label::Prop,
                     material: Material::Plastic,
                     albedo: Material::Plastic.albedo(),
+                    person: None,
                 },
                 &mut meshes,
                 &mut objects,

@@ -9,11 +9,12 @@ use glam::Vec3;
 use rayon::prelude::*;
 use vts_camera::{DepthFrame, DepthSource, SensorProfile, SourceError, StreamInfo};
 
+use crate::body::Part;
 use crate::objects::Label;
 use crate::raycast::{BlasMesh, Caster, Hit, Instance, RayGrid, TileCache, TileRow};
 use crate::scene::{Scene, SceneSpec};
 use crate::sensor::{MeasureBand, SensorInputs, SensorModel, SensorOutputs, BAND_ROWS};
-use crate::truth::{HandTruth, TouchPlane, Truth};
+use crate::truth::{HandTruth, TouchPlane, Truth, CLEARANCE_MAX_M};
 use crate::{Side, SimError};
 
 /// Most worker threads a simulator takes: beyond this a pool only costs memory (a machine
@@ -70,6 +71,8 @@ pub struct Simulator {
     /// The bouncing wall, when multipath is on.
     multipath: Option<crate::sensor::multipath::MultipathWall>,
     albedo: Vec<f32>,
+    /// Per object: whether it counts against a hand's clearance ([`is_obstacle`]).
+    obstacle: Vec<bool>,
     outputs: SensorOutputs,
     pool: rayon::ThreadPool,
     /// Seeds the sensor's noise: the config's seed unless [`Simulator::set_noise_seed`].
@@ -148,6 +151,11 @@ impl Simulator {
             r.validate()?;
         }
         let albedo = scene.objects().iter().map(|o| o.albedo).collect();
+        let obstacle = scene
+            .objects()
+            .iter()
+            .map(|o| is_obstacle(o.person))
+            .collect();
         let staggered = match config.phase_interval_s {
             None => false,
             Some(dt) => {
@@ -207,6 +215,7 @@ impl Simulator {
             tile_caches: Default::default(),
             multipath,
             albedo,
+            obstacle,
             outputs: SensorOutputs::default(),
             pool,
         })
@@ -509,8 +518,71 @@ impl Simulator {
                     .collect(),
                 reached: user.reached[side.index()],
                 at_rest: user.at_rest[side.index()],
+                body_clearance_m: self.body_clearance(&truth.labels, tip, tip_px),
             });
         }
+    }
+
+    /// The distance from the fingertip `tip` (camera frame, m; at pixel `tip_px`) to the
+    /// nearest point this frame's rays hit on a body other than the user's own arms and
+    /// hands, m, up to [`CLEARANCE_MAX_M`] (each pixel's middle sample, where `labels` says
+    /// a body). A pinhole's rays of one pixel row lie in a plane through the camera, and so
+    /// do those of one column: rows and columns whose plane is farther from the fingertip
+    /// than the nearest point found so far are not visited.
+    fn body_clearance(&self, labels: &[u8], tip: Vec3, tip_px: Option<[f32; 2]>) -> f32 {
+        let grid = self.caster.grid();
+        let k = &self.config.profile.intrinsics;
+        let (w, h) = (grid.width() as usize, grid.height() as usize);
+        let spp = grid.samples_per_pixel();
+        let Some([_, v]) = tip_px.filter(|_| tip.z > 1e-3) else {
+            return CLEARANCE_MAX_M;
+        };
+        let at = |x: usize, y: usize| (y * w + x) * spp + spp / 2;
+        // The rays' slopes x/z and y/z at column / row 0; each pixel adds 1/fx or 1/fy.
+        let d0 = grid.dir(at(0, 0));
+        let (tx0, ty0) = (d0.x / d0.z, d0.y / d0.z);
+        // The pixels (first, last) of one axis whose plane lies nearer than `r`.
+        let span = |a: f32, t0: f32, f: f32, len: usize, r: f32| {
+            let (lo, hi) = slopes_within(a, tip.z, r);
+            let first = ((lo - t0) * f).floor() - 1.0;
+            let last = ((hi - t0) * f).ceil() + 1.0;
+            (
+                first.clamp(0.0, len as f32 - 1.0) as usize,
+                last.clamp(0.0, len as f32 - 1.0) as usize,
+            )
+        };
+        let v = (v.round().max(0.0) as usize).min(h - 1);
+        let body = Label::Body as u8;
+        // Squared while searching.
+        let mut nearest = CLEARANCE_MAX_M * CLEARANCE_MAX_M;
+        let visit_row = |y: usize, nearest: &mut f32| {
+            let (x0, x1) = span(tip.x, tx0, k.fx, w, nearest.sqrt());
+            for x in x0..=x1 {
+                // The label image first: one byte a pixel, and most pixels are no body.
+                if labels[y * w + x] != body {
+                    continue;
+                }
+                let i = at(x, y);
+                let Some(hit) = self.hits[i] else { continue };
+                if self.obstacle[hit.object as usize] {
+                    *nearest = nearest.min((grid.dir(i) * hit.distance - tip).length_squared());
+                }
+            }
+        };
+        // Outward from the fingertip's row, so that near points narrow the search early.
+        for y in v..h {
+            if y > span(tip.y, ty0, k.fy, h, nearest.sqrt()).1 {
+                break;
+            }
+            visit_row(y, &mut nearest);
+        }
+        for y in (0..v).rev() {
+            if y < span(tip.y, ty0, k.fy, h, nearest.sqrt()).0 {
+                break;
+            }
+            visit_row(y, &mut nearest);
+        }
+        nearest.sqrt()
     }
 
     /// A [`DepthSource`] over the scenario's frames (ground truth dropped).
@@ -531,6 +603,29 @@ impl Simulator {
             info,
             next: 0,
         }
+    }
+}
+
+/// The slopes `t` (a ray's x/z, or y/z) whose plane of rays through the camera lies
+/// nearer than `r` to a point of lateral coordinate `a` and depth `z`:
+/// `|a − t z| / √(1 + t²) < r`, an interval (every slope when `z ≤ r`).
+fn slopes_within(a: f32, z: f32, r: f32) -> (f32, f32) {
+    let zz = z * z - r * r;
+    if zz <= 0.0 {
+        return (f32::NEG_INFINITY, f32::INFINITY);
+    }
+    let root = r * (a * a + zz).sqrt();
+    ((a * z - root) / zz, (a * z + root) / zz)
+}
+
+/// Whether a hit on an object of `person` (the person and part, when it is one) counts
+/// against a hand's clearance: the user's torso, head and legs, and anyone else, not the
+/// user's own arms and hands nor the room.
+fn is_obstacle(person: Option<(usize, Part)>) -> bool {
+    match person {
+        Some((0, part)) => part == Part::Body,
+        Some(_) => true,
+        None => false,
     }
 }
 
@@ -701,6 +796,54 @@ mod tests {
                 assert_eq!(truth.labels, labels, "frame {i}");
                 // The comparison covers the person, not just the room.
                 assert!(truth.labels.contains(&(Label::Body as u8)));
+            }
+        }
+    }
+
+    /// The body clearance, searched in a window around the fingertip, is the nearest of all
+    /// the frame's hits on the torso, head and legs (a whole-image search). Hands hanging
+    /// by the thighs (the person 2.4 m away, frame 0) are a few cm from them; held out to
+    /// 0.95 and 1.05 m before a person at 1.4 m (frames 30 and 40, one ray a pixel and
+    /// 2×2), 0.2 m or more.
+    #[test]
+    fn the_body_clearance_is_the_nearest_torso_head_or_leg_point() {
+        let mut far = reference_config();
+        far.scene.people[0].position_m = [0.0, 2.4];
+        let mut sub2 = reference_config();
+        sub2.rays_per_pixel_axis = 2;
+        for (cfg, frames, hanging) in [
+            (far, [0, 1], true),
+            (reference_config(), [30, 40], false),
+            (sub2, [31, 41], false),
+        ] {
+            let mut sim = Simulator::new(cfg).expect("simulator");
+            let mut frame = sim.blank_frame().expect("frame");
+            let mut truth = Truth::default();
+            for i in frames {
+                sim.render_into(i, &mut frame, &mut truth).expect("render");
+                let grid = sim.caster.grid();
+                let spp = grid.samples_per_pixel();
+                let objects = sim.scene.objects();
+                for h in truth.hands.iter().filter(|h| h.fingertip_visible) {
+                    let tip = Vec3::from(h.fingertip_m);
+                    let brute = (0..grid.len() / spp)
+                        .filter_map(|p| {
+                            let i = p * spp + spp / 2;
+                            let hit = sim.hits[i]?;
+                            let body = objects[hit.object as usize].person;
+                            matches!(body, Some((0, Part::Body)))
+                                .then(|| (grid.dir(i) * hit.distance - tip).length())
+                        })
+                        .fold(CLEARANCE_MAX_M, f32::min);
+                    assert_eq!(h.body_clearance_m, brute, "frame {i} {:?}", h.side);
+                    let c = h.body_clearance_m;
+                    if hanging {
+                        assert!(c < 0.1, "frame {i} {:?}: {c}", h.side);
+                    } else {
+                        assert!(c >= 0.2, "frame {i} {:?}: {c}", h.side);
+                    }
+                }
+                assert!(truth.hands.iter().any(|h| h.fingertip_visible), "frame {i}");
             }
         }
     }

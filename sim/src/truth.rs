@@ -82,6 +82,20 @@ pub struct HandTruth {
     /// not while it is raised or lowered). Recordings from before this field read false.
     #[serde(default)]
     pub at_rest: bool,
+    /// How far the fingertip is from the nearest visible point of a body other than the
+    /// user's own arms and hands (the user's torso, head and legs; anyone else), m, up to
+    /// [`CLEARANCE_MAX_M`] (that value when nothing is nearer). A hand passing the hip or
+    /// resting on the belly is a few cm clear of the body, one held out in front of it
+    /// 10 cm or more. Recordings from before this field read the maximum.
+    #[serde(default = "clearance_max")]
+    pub body_clearance_m: f32,
+}
+
+/// The farthest [`HandTruth::body_clearance_m`] looks, m.
+pub const CLEARANCE_MAX_M: f32 = 0.25;
+
+fn clearance_max() -> f32 {
+    CLEARANCE_MAX_M
 }
 
 /// Ground truth for one frame.
