@@ -67,6 +67,16 @@ pub struct AssocConfig {
     /// frames; a real hand beside the body is reported one frame later than one in front of
     /// it. Never less than `confirm_frames` (a smaller value counts as `confirm_frames`).
     pub confirm_frames_at_body: u32,
+    /// A fingertip measured more than this far from its track's prediction, mm, while the
+    /// hand's centroid plus the fingertip's last offset from it lies less than half as far
+    /// from it, has hopped for a frame: the fingertip finder landed on the palm or a
+    /// knuckle (at 2.5 m the zcam's finger is 2–3 pixels wide, and the fingertip hops 5–12
+    /// pixels to the palm on a few frames in a hundred). The pointer's filter is then given
+    /// the centroid plus that offset, as the hand moved; the frame's own measurement is
+    /// still reported. A second frame in a row that keeps the new offset is a real change
+    /// (a finger curled, the hand turned) and is taken. A hand that moves keeps its offset
+    /// and is never held. 0: off.
+    pub tip_hop_mm: f32,
 }
 
 impl Default for AssocConfig {
@@ -78,6 +88,7 @@ impl Default for AssocConfig {
             hidden_coast_s: 2.0,
             confirm_frames: 2,
             confirm_frames_at_body: 3,
+            tip_hop_mm: 30.0,
         }
     }
 }
@@ -385,6 +396,13 @@ impl TrackerConfig {
                 key: "association.confirm_frames_at_body",
                 value: a.confirm_frames_at_body.to_string(),
                 expected: "1 to 30 frames",
+            });
+        }
+        if !(0.0..=1000.0).contains(&a.tip_hop_mm) {
+            return Err(TrackerError::Config {
+                key: "association.tip_hop_mm",
+                value: a.tip_hop_mm.to_string(),
+                expected: "0 (off) to 1000 mm",
             });
         }
         self.validate_planes()?;

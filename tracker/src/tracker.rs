@@ -355,7 +355,9 @@ impl Tracker {
         let rays = &self.rays;
         let n_cands = candidates(blobs, |z| rays.mm_per_px(z), &mut cands);
         let assignment = assoc::associate(&gates[..n_tracks], &cands[..n_cands]);
-        let taken = self.tracks.update(&assignment, blobs, dt);
+        let taken = self
+            .tracks
+            .update(&self.cfg, &assignment, (blobs, &cands[..n_cands]), dt);
         self.tracks
             .mark_hidden(&self.cfg, blobs, &cands[..n_cands], &taken);
         let fresh = (0..blobs.len()).filter(|&mi| !taken[mi]).count();

@@ -11,7 +11,9 @@
 //! image (the hand has left the view), it *retires* with `left` (and `touch_up` if it was
 //! touching); a track *hidden* by a hand still measured beside it (crossing hands)
 //! coasts up to `hidden_coast_s` instead. Ids count up and are never reused, not even
-//! after [`Tracks::clear`].
+//! after [`Tracks::clear`]. Each measured frame gives the track's pointer filter the
+//! fingertip, or its last offset from the centroid when it hopped for the frame
+//! (`association.tip_hop_mm`).
 
 use crate::assoc::{Candidate, Gate, MAX};
 use crate::config::TrackerConfig;
@@ -54,9 +56,32 @@ pub struct Track {
     pub last_mapped: ([f32; 2], [f32; 2]),
     /// This frame's measurement, an index into the blobs.
     pub matched: Option<usize>,
+    /// The fingertip's offset from the hand's centroid at the last measurement the pointer
+    /// took, pixels (see `association.tip_hop_mm`).
+    pub tip_offset_px: [f32; 2],
+    /// The offset of last frame's fingertip, when it was held as a hop.
+    pub hopped: Option<[f32; 2]>,
 }
 
 impl Track {
+    /// What this frame's blob `b` (its image scale `mm_per_px`) gives the pointer's filter:
+    /// its fingertip, or, when the fingertip hopped (`hop_mm`, see
+    /// `association.tip_hop_mm`), the centroid plus the fingertip's last offset from it.
+    fn pointer_measurement(&mut self, hop_mm: f32, b: &Blob, mm_per_px: f32) -> [f32; 2] {
+        let offset = [0, 1].map(|a| b.tip_px[a] - b.centroid_px[a]);
+        let held = self.hopped.take();
+        let mm = |p: [f32; 2], q: [f32; 2]| (p[0] - q[0]).hypot(p[1] - q[1]) * mm_per_px;
+        let kept = [0, 1].map(|a| b.centroid_px[a] + self.tip_offset_px[a]);
+        let (d_raw, d_kept) = (mm(b.tip_px, self.predicted), mm(kept, self.predicted));
+        let again = held.is_some_and(|h| mm(h, offset) <= hop_mm);
+        if hop_mm > 0.0 && d_raw > hop_mm && 2.0 * d_kept < d_raw && !again {
+            self.hopped = Some(offset);
+            return kept;
+        }
+        self.tip_offset_px = offset;
+        b.tip_px
+    }
+
     /// Who an event is about.
     pub fn who(&self) -> (u32, Side) {
         (self.id, self.side)
@@ -123,17 +148,21 @@ impl Tracks {
     /// Takes this frame's assignment; returns which blobs were taken.
     pub fn update(
         &mut self,
+        cfg: &TrackerConfig,
         assignment: &[Option<usize>; MAX],
-        blobs: &[Blob],
+        (blobs, cands): (&[Blob], &[Candidate]),
         dt: f32,
     ) -> [bool; MAX] {
         let mut taken = [false; MAX];
+        let hop_mm = cfg.association.tip_hop_mm;
         for (tr, &m) in self.list.iter_mut().zip(assignment) {
             tr.matched = m;
             match m {
                 Some(mi) => {
                     taken[mi] = true;
-                    tr.filter.update(Some(blobs[mi].tip_px));
+                    let scale = cands.get(mi).map_or(1.0, |c| c.mm_per_px);
+                    let z = tr.pointer_measurement(hop_mm, &blobs[mi], scale);
+                    tr.filter.update(Some(z));
                     tr.depth.update(Some(blobs[mi].tip_mm[2]));
                     tr.missed = 0;
                     tr.lost_s = 0.0;
@@ -142,6 +171,7 @@ impl Tracks {
                 None => {
                     tr.filter.update(None);
                     tr.depth.update(None);
+                    tr.hopped = None;
                     tr.missed += 1;
                     tr.lost_s += dt;
                 }
@@ -245,6 +275,8 @@ impl Tracks {
                 last_tip_mm: b.tip_mm,
                 last_mapped: screen.map(b.tip_mm),
                 matched: Some(mi),
+                tip_offset_px: [0, 1].map(|a| b.tip_px[a] - b.centroid_px[a]),
+                hopped: None,
             });
         }
     }

@@ -2,7 +2,8 @@
 //! id and side, a hand gone longer comes back with a new id (never a reused one), and two
 //! hands that cross keep theirs; a hand hidden beside another coasts up to
 //! `hidden_coast_s`; a side is settled when a track is confirmed, so a fragment that never
-//! is cannot take it from the hand.
+//! is cannot take it from the hand; a fingertip that hops for a frame does not move the
+//! pointer.
 
 mod common;
 
@@ -270,4 +271,51 @@ fn a_new_hand_at_the_bodys_depth_is_confirmed_a_frame_later_than_one_in_front_of
         events.first().map(|e| (e.0, e.1)),
         Some((3, EventKind::Entered))
     );
+}
+
+/// A hand at rest, and on frame 30 a small bump 20 px out at its edge, 30 mm nearer: the
+/// fingertip finder lands on it (50 mm from the fingertip at 1 m).
+fn hand_with_bump(
+    bump: impl Fn(u64) -> bool,
+    x: impl Fn(u64) -> f32,
+) -> impl Fn(u64) -> Vec<DrawnHand> {
+    move |i| {
+        let mut hands = vec![DrawnHand {
+            r_px: 16.0,
+            ..hand(x(i), 120.0)
+        }];
+        if bump(i) {
+            hands.push(DrawnHand {
+                x: x(i) + 20.0,
+                y: 120.0,
+                r_px: 5.0,
+                z_mm: 970.0,
+                dome_mm: 10.0,
+            });
+        }
+        hands
+    }
+}
+
+#[test]
+fn a_fingertip_that_hops_for_a_frame_does_not_move_the_pointer_and_one_that_stays_does() {
+    let mut off = TrackerConfig::default();
+    off.association.tip_hop_mm = 0.0;
+    let x_at = |f: &[Vec<(u32, Side, f32)>], i: usize| f[i][0].2;
+    // One frame: held with the guard, followed without it.
+    let once = hand_with_bump(|i| i == 30, |_| 160.0);
+    let (g, _) = track(40, &once);
+    let (u, _) = track_with(off, 40, &once);
+    assert!((x_at(&g, 30) - x_at(&g, 29)).abs() < 1.0, "{g:?}");
+    assert!(x_at(&u, 30) - x_at(&u, 29) > 3.0, "{u:?}");
+    // From frame 30 on: taken on its second frame.
+    let (s, _) = track(40, hand_with_bump(|i| i >= 30, |_| 160.0));
+    assert!((x_at(&s, 30) - x_at(&s, 29)).abs() < 1.0, "{s:?}");
+    assert!(x_at(&s, 31) - x_at(&s, 29) > 3.0, "{s:?}");
+    // The whole hand jumping 20 px keeps its offset: followed at once, as without the guard.
+    let jump = |i: u64| if i < 30 { 140.0 } else { 160.0 };
+    let (moved, _) = track(40, hand_with_bump(|_| false, jump));
+    let (moved_off, _) = track_with(off, 40, hand_with_bump(|_| false, jump));
+    assert_eq!(moved[30], moved_off[30]);
+    assert!(x_at(&moved, 30) - x_at(&moved, 29) > 3.0, "{moved:?}");
 }
