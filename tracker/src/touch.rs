@@ -4,9 +4,11 @@
 //! beyond the touch plane it touches. A plane counts as crossed when the fingertip's signed
 //! distance falls below `−hysteresis_mm`, and as left when it rises above
 //! `+hysteresis_mm`; a new state must hold for `debounce_frames` consecutive measured frames
-//! before it is taken, unless a touch begins or ends with the fingertip past the hysteresis
-//! by more than `decisive_sd` standard deviations of its filtered depth (the debounce waits
-//! out noise; that is not noise). The touch-down position is the pointer's position at the
+//! before it is taken (a touch, `down_debounce_frames`: by default its first frame, as the
+//! fingertip-depth filter ahead of this test already holds a single-frame outlier, and a
+//! second frame's wait only made touches late), unless a touch begins or ends with the
+//! fingertip past the hysteresis by more than `decisive_sd` standard deviations of its
+//! filtered depth (the debounce waits out noise; that is not noise). The touch-down position is the pointer's position at the
 //! last frame the fingertip was still `pre_push_mm` in front of the touch plane (from a
 //! short history), so a click lands where the finger pointed before the push moved it.
 //! That holds for a push, which goes mostly along the plane's normal: when the pointer
@@ -47,6 +49,10 @@ pub struct TouchConfig {
     pub hysteresis_mm: f32,
     /// Consecutive frames a new state must hold.
     pub debounce_frames: u32,
+    /// Consecutive frames a touch must hold before it begins (the other changes take
+    /// `debounce_frames`). 1: at once, as the depth filter ahead of the touch test holds a
+    /// single-frame outlier (with `depth_filter.enabled = false`, 2 waits out such a frame).
+    pub down_debounce_frames: u32,
     /// A touch begins or ends at once, without the debounce, when the fingertip is past the
     /// touch plane's hysteresis by this many standard deviations of its filtered depth (the
     /// debounce guards against noise; a crossing that far beyond it is not noise). 0: never.
@@ -67,6 +73,7 @@ impl Default for TouchConfig {
             touch: Plane::at_z(950.0),
             hysteresis_mm: 5.0,
             debounce_frames: 2,
+            down_debounce_frames: 1,
             decisive_sd: 3.0,
             pre_push_mm: 30.0,
             click_max_s: 1.0,
@@ -184,7 +191,12 @@ impl TouchTracker {
                 self.pending = target;
                 self.pending_frames = 1;
             }
-            if self.pending_frames >= cfg.debounce_frames.max(1) || decisive {
+            let frames = if target == TouchState::Touch {
+                cfg.down_debounce_frames
+            } else {
+                cfg.debounce_frames
+            };
+            if self.pending_frames >= frames.max(1) || decisive {
                 let was = self.state;
                 self.state = target;
                 self.pending_frames = 0;

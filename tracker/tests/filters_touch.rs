@@ -167,7 +167,20 @@ fn drive(depths: &[f32]) -> Drive {
 
 /// [`drive`] with the depth's standard deviation `sd_mm`.
 fn drive_sd(depths: &[f32], sd_mm: f32) -> Drive {
-    let cfg = touch_cfg();
+    drive_with(&touch_cfg(), depths, sd_mm)
+}
+
+/// The test settings, a touch too waiting for a second frame (as without the depth filter).
+fn debounced_cfg() -> TouchConfig {
+    TouchConfig {
+        down_debounce_frames: 2,
+        ..touch_cfg()
+    }
+}
+
+/// [`drive_sd`] with touch settings `cfg`.
+fn drive_with(cfg: &TouchConfig, depths: &[f32], sd_mm: f32) -> Drive {
+    let cfg = *cfg;
     let mut t = TouchTracker::default();
     let (mut events, mut states, mut downs) = (vec![], vec![], vec![]);
     for (i, &z) in depths.iter().enumerate() {
@@ -211,12 +224,34 @@ fn noise_at_the_touch_plane_does_not_flicker() {
 }
 
 #[test]
-fn a_single_noisy_frame_through_the_plane_is_debounced() {
+fn a_single_noisy_frame_through_the_plane_is_debounced_when_a_touch_waits_a_frame() {
     let mut z = vec![1000.0; 10];
     z.push(930.0);
     z.extend(vec![1000.0; 10]);
-    let (events, _, _) = drive(&z);
+    let (events, _, _) = drive_with(&debounced_cfg(), &z, f32::INFINITY);
     assert!(events.is_empty(), "{events:?}");
+    // By default a touch begins on its first frame through: the depth filter ahead of the
+    // touch test holds a single-frame outlier, so waiting a frame more would only be late.
+    let (events, _, _) = drive(&z);
+    assert_eq!(events.first().map(|e| e.0), Some(10), "{events:?}");
+}
+
+#[test]
+fn a_touch_ends_only_on_its_second_frame_back() {
+    // Through (−10 mm: past the 5 mm hysteresis), one frame back out (+10 mm), through
+    // again, then out for good.
+    let mut z = vec![1000.0; 5];
+    z.extend([940.0, 940.0, 960.0, 940.0, 940.0, 960.0, 960.0, 960.0]);
+    let (events, _, _) = drive(&z);
+    let kinds: Vec<_> = events.iter().map(|e| (e.0, e.1)).collect();
+    assert_eq!(
+        kinds,
+        [
+            (5, EventKind::TouchDown),
+            (11, EventKind::TouchUp),
+            (11, EventKind::Click)
+        ]
+    );
 }
 
 #[test]
@@ -232,11 +267,11 @@ fn a_push_gives_down_up_and_click_with_the_position_from_before_the_push() {
         kinds,
         [EventKind::TouchDown, EventKind::TouchUp, EventKind::Click]
     );
-    // Crossing −5 mm happens at 940 mm (frame 15); the debounce confirms it a frame later.
-    assert_eq!(events[0].0, 16);
-    assert_eq!(states[16], TouchState::Touch);
+    // Crossing −5 mm happens at 940 mm (frame 15): the touch begins there.
+    assert_eq!(events[0].0, 15);
+    assert_eq!(states[15], TouchState::Touch);
     // The down position is the pointer's at the last frame ≥ 30 mm in front: 980 mm, frame 11.
-    let down = downs[16].expect("down position");
+    let down = downs[15].expect("down position");
     assert_eq!(down, [11.0, 0.0]);
 }
 
@@ -308,12 +343,14 @@ fn a_crossing_far_beyond_the_noise_touches_at_once() {
             .find(|e| e.1 == EventKind::TouchDown)
             .map(|e| e.0)
     };
-    assert_eq!(first_down(&drive_sd(&push, 2.0)), Some(3));
+    // With a touch waiting a frame (`down_debounce_frames = 2`).
+    let cfg = debounced_cfg();
+    assert_eq!(first_down(&drive_with(&cfg, &push, 2.0)), Some(3));
     // Unknown noise, or a crossing within 3 σ (8 mm through: 3 mm past the hysteresis):
     // the second frame confirms it.
-    assert_eq!(first_down(&drive_sd(&push, f32::INFINITY)), Some(4));
+    assert_eq!(first_down(&drive_with(&cfg, &push, f32::INFINITY)), Some(4));
     let marginal = [1000.0, 1000.0, 1000.0, 942.0, 942.0, 942.0];
-    assert_eq!(first_down(&drive_sd(&marginal, 2.0)), Some(4));
+    assert_eq!(first_down(&drive_with(&cfg, &marginal, 2.0)), Some(4));
 }
 
 /// Drives a touch tracker with a fingertip moving `lateral_mm` a frame along the touch
