@@ -120,3 +120,20 @@ pub struct Truth {
     #[serde(skip)]
     pub sigma_m: Vec<f32>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hand from a recording made before `at_rest` and `body_clearance_m` existed reads
+    /// as raised and clear of the body, as it was scored then.
+    #[test]
+    fn a_hand_recorded_before_the_newer_fields_reads_as_scored_then() {
+        let line = r#"{"side":"left","palm_m":[0.1,0.0,1.0],"fingertip_m":[0.1,-0.1,0.95],
+            "palm_px":[180.0,120.0],"fingertip_px":[180.0,100.0],"visible_pixels":300,
+            "fingertip_visible":true,"plane_distance_m":[0.1,0.0],"reached":true}"#;
+        let h: HandTruth = serde_json::from_str(line).expect("an old hand");
+        assert!(!h.at_rest);
+        assert_eq!(h.body_clearance_m, CLEARANCE_MAX_M);
+    }
+}
