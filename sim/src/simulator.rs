@@ -800,8 +800,8 @@ mod tests {
         }
     }
 
-    /// The body clearance, searched in a window around the fingertip, is the nearest of all
-    /// the frame's hits on the torso, head and legs (a whole-image search). Hands hanging
+    /// The body clearance, a pruned search around the fingertip, is the nearest of all the
+    /// frame's hits on the torso, head and legs (a whole-image search). Hands hanging
     /// by the thighs (the person 2.4 m away, frame 0) are a few cm from them; held out to
     /// 0.95 and 1.05 m before a person at 1.4 m (frames 30 and 40, one ray a pixel and
     /// 2×2), 0.2 m or more.
@@ -830,8 +830,7 @@ mod tests {
                         .filter_map(|p| {
                             let i = p * spp + spp / 2;
                             let hit = sim.hits[i]?;
-                            let body = objects[hit.object as usize].person;
-                            matches!(body, Some((0, Part::Body)))
+                            is_obstacle(objects[hit.object as usize].person)
                                 .then(|| (grid.dir(i) * hit.distance - tip).length())
                         })
                         .fold(CLEARANCE_MAX_M, f32::min);

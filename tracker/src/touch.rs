@@ -8,9 +8,10 @@
 //! fingertip-depth filter ahead of this test already holds a single-frame outlier, and a
 //! second frame's wait only made touches late), unless a touch begins or ends with the
 //! fingertip past the hysteresis by more than `decisive_sd` standard deviations of its
-//! filtered depth (the debounce waits out noise; that is not noise). The touch-down position is the pointer's position at the
-//! last frame the fingertip was still `pre_push_mm` in front of the touch plane (from a
-//! short history), so a click lands where the finger pointed before the push moved it.
+//! filtered depth (the debounce waits out noise; that is not noise). The touch-down
+//! position is the pointer's position at the last frame the fingertip was still
+//! `pre_push_mm` in front of the touch plane (from a short history), so a click lands
+//! where the finger pointed before the push moved it.
 //! That holds for a push, which goes mostly along the plane's normal: when the pointer
 //! moved farther along the plane than toward it since then (a hand sweeping in through
 //! the plane), the touch lands where the fingertip crossed the plane (interpolated between

@@ -67,8 +67,10 @@ impl Track {
     /// What this frame's blob `b` (its image scale `mm_per_px`) gives the pointer's filter:
     /// its fingertip, or, when the fingertip hopped (`hop_mm`, see
     /// `association.tip_hop_mm`), the centroid plus the fingertip's last offset from it.
+    /// The fingertip's depth is still the frame's (the depth filter's own gate judges it:
+    /// holding it on such frames too gave tall-user-far a false touch).
     fn pointer_measurement(&mut self, hop_mm: f32, b: &Blob, mm_per_px: f32) -> [f32; 2] {
-        let offset = [0, 1].map(|a| b.tip_px[a] - b.centroid_px[a]);
+        let offset = tip_offset(b);
         let held = self.hopped.take();
         let mm = |p: [f32; 2], q: [f32; 2]| (p[0] - q[0]).hypot(p[1] - q[1]) * mm_per_px;
         let kept = [0, 1].map(|a| b.centroid_px[a] + self.tip_offset_px[a]);
@@ -91,6 +93,11 @@ impl Track {
     pub fn emit(&self, sink: &mut EventSink, kind: EventKind) {
         sink.push(kind, self.who(), self.filter.position(), self.last_mapped);
     }
+}
+
+/// The fingertip's offset from the centroid of blob `b`, pixels.
+fn tip_offset(b: &Blob) -> [f32; 2] {
+    [0, 1].map(|a| b.tip_px[a] - b.centroid_px[a])
 }
 
 /// Every track, and the next id.
@@ -275,7 +282,7 @@ impl Tracks {
                 last_tip_mm: b.tip_mm,
                 last_mapped: screen.map(b.tip_mm),
                 matched: Some(mi),
-                tip_offset_px: [0, 1].map(|a| b.tip_px[a] - b.centroid_px[a]),
+                tip_offset_px: tip_offset(b),
                 hopped: None,
             });
         }
