@@ -70,8 +70,9 @@ pub struct ScoreConfig {
     pub min_visible_px: u32,
     /// A hand is scored while its fingertip is nearer than this behind the hover plane, m.
     pub raised_m: f32,
-    /// ... and at least this clear of the body (the truth's `body_clearance_m`, which reads
-    /// at most `vts_sim::CLEARANCE_MAX_M`, 0.25 m), m; 0 counts a hand on the body too.
+    /// A scored hand's fingertip is also at least this clear of the body (the truth's
+    /// `body_clearance_m`, which reads at most `vts_sim::CLEARANCE_MAX_M`, 0.25 m), m; 0
+    /// counts a hand on the body too.
     pub clear_of_body_m: f32,
     /// Touch downs match within this many frames.
     pub touch_window: u64,
