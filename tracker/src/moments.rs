@@ -104,6 +104,12 @@ pub struct Blob {
     pub nearest_mm: u16,
     /// Bounding box, pixels: `[x0, y0, x1, y1]`, inclusive.
     pub bbox_px: [u32; 4],
+    /// The segmentation's number for this hand (its mask value).
+    pub hand: u8,
+    /// The number ([`Blob::hand`]) of the hand found before whose limb this blob is the far
+    /// end of (see [`crate::segment::DepthStep::far_end_of`]): at most one of the two is a
+    /// hand.
+    pub far_end_of: Option<u8>,
 }
 
 /// Measures component `label` (1-based, `c` its statistics), its fingertip by `tip`.
@@ -222,6 +228,8 @@ pub fn measure(
         tip_mm,
         nearest_mm: if count > 0 { nearest } else { 0 },
         bbox_px: c.bbox,
+        hand: c.value,
+        far_end_of: None,
     }
 }
 

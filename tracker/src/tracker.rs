@@ -22,7 +22,7 @@ use crate::reflectivity::Reflectivity;
 use crate::screen::ScreenMap;
 use crate::segment::{DepthStep, SegmentMethod, SegmentStats, SurfaceBand, XDepth};
 use crate::touch::{TouchState, TouchStep};
-use crate::tracks::{candidates, Track, Tracks};
+use crate::tracks::{self, candidates, Track, Tracks};
 use crate::TrackerError;
 
 /// A hand's measurement in this frame.
@@ -299,7 +299,7 @@ impl Tracker {
                 _ => None,
             }
             .map_or(TipCriterion::NearestPlane, TipCriterion::FarthestFrom);
-            let b = measure(
+            let mut b = measure(
                 i as u32 + 1,
                 c,
                 s.labeller.labels(),
@@ -313,6 +313,9 @@ impl Tracker {
                 && !self.cfg.surface_band.could_be_a_hand(b.area_mm2)
             {
                 continue;
+            }
+            if self.cfg.segmentation == SegmentMethod::DepthStep {
+                b.far_end_of = s.depth_step.far_end_of(c.value);
             }
             s.blobs.push(b);
         }
@@ -354,16 +357,18 @@ impl Tracker {
         }; MAX];
         let rays = &self.rays;
         let n_cands = candidates(blobs, |z| rays.mm_per_px(z), &mut cands);
-        let assignment = assoc::associate(&gates[..n_tracks], &cands[..n_cands]);
+        let mut assignment = assoc::associate(&gates[..n_tracks], &cands[..n_cands]);
+        self.tracks.one_per_limb(&mut assignment, blobs);
         let taken = self
             .tracks
             .update(&self.cfg, &assignment, (blobs, &cands[..n_cands]), dt);
         self.tracks
             .mark_hidden(&self.cfg, blobs, &cands[..n_cands], &taken);
-        let fresh = (0..blobs.len()).filter(|&mi| !taken[mi]).count();
+        let claimed = tracks::claimed(blobs, &taken);
+        let fresh = (0..blobs.len()).filter(|&mi| !claimed[mi]).count();
         let image = [self.width as f32, self.height as f32];
         self.tracks.retire(&self.cfg, image, fresh, &mut sink);
-        self.tracks.spawn(&self.cfg, blobs, &taken, &self.screen);
+        self.tracks.spawn(&self.cfg, blobs, &claimed, &self.screen);
         let body = (self.scratch.key.mean_x, self.segment_stats.body_mm);
         self.tracks.confirm(&self.cfg, body, blobs, &mut sink);
         for tr in self.tracks.iter_mut() {

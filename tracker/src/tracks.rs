@@ -13,7 +13,9 @@
 //! coasts up to `hidden_coast_s` instead. Ids count up and are never reused, not even
 //! after [`Tracks::clear`]. Each measured frame gives the track's pointer filter the
 //! fingertip, or its last offset from the centroid when it hopped for the frame
-//! (`association.tip_hop_mm`).
+//! (`association.tip_hop_mm`). Of the two ends of one limb that the segmentation found
+//! both of ([`Blob::far_end_of`]), a track may hold either, but no new track starts on the
+//! second: one limb has one hand ([`claimed`]).
 
 use crate::assoc::{Candidate, Gate, MAX};
 use crate::config::TrackerConfig;
@@ -150,6 +152,33 @@ impl Tracks {
             );
         }
         self.list.len().min(MAX)
+    }
+
+    /// Keeps a tentative track off the far end of a limb ([`Blob::far_end_of`]) whose other
+    /// end another track holds in `assignment` (by track, the blob each takes): it loses its
+    /// measurement this frame, and so goes (a tentative track that misses a frame was a
+    /// fragment). One limb has one hand. Two confirmed tracks both keep theirs: each has
+    /// been a hand of its own for frames (two hands crossing, one lying against the other's
+    /// forearm at its depth, can look like one limb for a moment).
+    pub fn one_per_limb(&self, assignment: &mut [Option<usize>; MAX], blobs: &[Blob]) {
+        let n = self.list.len().min(MAX);
+        for a in 0..n {
+            for b in a + 1..n {
+                let (Some(ia), Some(ib)) = (assignment[a], assignment[b]) else {
+                    continue;
+                };
+                let ends = |i: usize, j: usize| blobs[i].far_end_of == Some(blobs[j].hand);
+                if !(ends(ia, ib) || ends(ib, ia)) {
+                    continue;
+                }
+                // The list is in id order: of two tentative tracks, the younger `b` yields.
+                match (self.list[a].confirmed, self.list[b].confirmed) {
+                    (true, true) => {}
+                    (false, true) => assignment[a] = None,
+                    _ => assignment[b] = None,
+                }
+            }
+        }
     }
 
     /// Takes this frame's assignment; returns which blobs were taken.
@@ -349,6 +378,28 @@ impl Tracks {
     }
 }
 
+/// Which blobs no new track may start on: those `taken`, and one end of each limb whose
+/// two ends were both segmented ([`Blob::far_end_of`]): its far end, or its first end when
+/// a track took the far end. One limb has one hand; which end it is, the track that holds
+/// one says (the nearer end changes from frame to frame with depth noise). With no track
+/// on either, a new one starts on the end found first, the nearer.
+pub fn claimed(blobs: &[Blob], taken: &[bool; MAX]) -> [bool; MAX] {
+    let mut claimed = *taken;
+    for (i, b) in blobs.iter().enumerate() {
+        let first = b
+            .far_end_of
+            .and_then(|v| blobs.iter().position(|o| o.hand == v));
+        if let Some(j) = first {
+            if taken[i] {
+                claimed[j] = true;
+            } else {
+                claimed[i] = true;
+            }
+        }
+    }
+    claimed
+}
+
 /// Whether `p` lies in `bbox` (inclusive pixels) grown by `margin` pixels.
 fn in_box(bbox: [u32; 4], margin: f32, p: [f32; 2]) -> bool {
     let [x0, y0, x1, y1] = bbox.map(|v| v as f32);
@@ -368,4 +419,44 @@ pub fn candidates(
         };
     }
     blobs.len().min(MAX)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Blobs numbered 1, 2, 3 by the segmentation; 2 the far end of 1's limb.
+    fn limb_and_a_hand() -> [Blob; 3] {
+        let b = |hand, far_end_of| Blob {
+            hand,
+            far_end_of,
+            ..Blob::default()
+        };
+        [b(1, None), b(2, Some(1)), b(3, None)]
+    }
+
+    fn taken(which: &[usize]) -> [bool; MAX] {
+        let mut t = [false; MAX];
+        which.iter().for_each(|&i| t[i] = true);
+        t
+    }
+
+    #[test]
+    fn a_new_track_starts_only_on_the_end_of_a_limb_found_first() {
+        let blobs = limb_and_a_hand();
+        assert_eq!(claimed(&blobs, &taken(&[]))[..3], [false, true, false]);
+    }
+
+    #[test]
+    fn a_track_on_either_end_of_a_limb_claims_the_other() {
+        let blobs = limb_and_a_hand();
+        assert_eq!(claimed(&blobs, &taken(&[0]))[..3], [true, true, false]);
+        assert_eq!(claimed(&blobs, &taken(&[1]))[..3], [true, true, false]);
+    }
+
+    #[test]
+    fn a_far_end_whose_first_end_is_gone_is_a_hand_of_its_own() {
+        let blobs = limb_and_a_hand();
+        assert_eq!(claimed(&blobs[1..], &taken(&[]))[..2], [false, false]);
+    }
 }

@@ -32,6 +32,15 @@
 //! held 0.3 m behind the first and beside its forearm in the image is a hand
 //! (interact-kinect).
 //!
+//! A region that meets a kept hand without a step on most of the contact
+//! (`MIN_CONTINUOUS_CONTACT`), its seed at least `LIMB_END_MM` from the contact and
+//! everything it goes on into on one side, is the far end of that hand's own limb, parted
+//! from it only by the extent: a hand and its own elbow, both standing out toward the
+//! camera (a forearm raised with the hand close in front of the shoulder bends the elbow
+//! forward). Judged as any other region and, when it is one, kept as a hand marked as the
+//! first one's far end ([`DepthStep::far_end_of`]); the tracker lets one track hold one of
+//! the two ([`crate::tracks`]). Otherwise it is that hand's arm.
+//!
 //! A region that touches a kept hand can also be a second hand at that hand's depth whose
 //! rest the kept region took in (two hands side by side with no step between them): its
 //! seed is no more than half a band behind the kept hand's, a hand's length (`DISTAL_MM`)
@@ -114,6 +123,23 @@ const DISTAL_MM: f32 = 100.0;
 /// end: a hand goes on into its wrist only (near 1), a piece of a limb on both sides of
 /// its seed (near 0).
 const MIN_ONE_SIDED: f32 = 0.5;
+
+/// Least fraction of a region's contacts with a kept hand that lie within the step for the
+/// region to be that hand's own limb going on (see [`DepthStep::far_end_of`]). The far end
+/// of the limb a kept hand's extent cut off meets it on the limb's surface: on the
+/// far-hover user's raised forearm, 0.77–1 of the contact edges at the zcam's noise
+/// (2.2 m). A second hand lying against the forearm lies on it or under it: 0.07–0.68 in
+/// the crossing-hands scenarios.
+const MIN_CONTINUOUS_CONTACT: f32 = 0.75;
+
+/// Least distance from a region's seed to where it meets a kept hand, going on from it
+/// without a step, for the region to be the far end of that hand's limb, mm. Where a kept
+/// hand's own forearm goes on beyond its extent, it recedes from the hand: its nearest point,
+/// the region's seed, lies at the contact (0–23 mm on far-hover's raised forearm at 2.2 m,
+/// noise moving it). A region whose nearest point stands farther off comes back toward the
+/// camera: the limb's other end (51–91 mm there, the elbow behind a hand or the hand
+/// behind its elbow).
+const LIMB_END_MM: f32 = 40.0;
 
 /// Fewest pixels of a fragment nearer than a hand and beside it that is taken in as the
 /// hand's fingertip, more than half a 5×5 window. A fingertip pointing at the camera, parted
@@ -247,6 +273,16 @@ pub struct DepthStep {
     grown_wrist: Option<[f32; 3]>,
     /// The kept hands' stamps and seed pixels, in the order kept (mask value − 1).
     kept_hands: Vec<(u32, u32)>,
+    /// Per kept hand (mask value − 1), the mask value of the hand kept before whose limb it
+    /// goes on from (see [`DepthStep::far_end_of`]).
+    kept_far_end_of: Vec<Option<u8>>,
+    /// Whether the region grown last goes on into the kept region it touches without a
+    /// step on most of the contact (that region's own surface, cut off by its extent).
+    grown_continues: bool,
+    /// Whether the region grown last is judged as a hand only as the far end of a kept
+    /// hand's limb (nearer its contact than `DISTAL_MM`): if it is not one, it is that
+    /// hand's arm.
+    grown_limb_end: bool,
     /// The region grown last: the stamp of the first kept region it touched, and the
     /// smallest depth of the kept pixels it touched, mm.
     grown_contact: Option<(u32, u16)>,
@@ -318,6 +354,7 @@ impl DepthStep {
         self.kept_seeds.clear();
         self.kept_wrists.clear();
         self.kept_hands.clear();
+        self.kept_far_end_of.clear();
         self.fragments.clear();
         // Worst cases, once: a warm tracker never allocates here.
         self.kept.reserve(attempts_for(max_hands) + max_hands);
@@ -325,6 +362,7 @@ impl DepthStep {
         self.kept_seeds.reserve(max_hands);
         self.kept_wrists.reserve(max_hands);
         self.kept_hands.reserve(max_hands);
+        self.kept_far_end_of.reserve(max_hands);
         self.region.clear();
         self.region.reserve(w * h);
         self.seeds.clear();
@@ -421,6 +459,9 @@ impl DepthStep {
             }
             if verdict == Verdict::Hand && self.is_kept_arm(cfg, depth, rays, sp) {
                 verdict = Verdict::No;
+            }
+            if verdict != Verdict::Hand && self.grown_limb_end {
+                verdict = Verdict::Joins;
             }
             if verdict == Verdict::Hand || self.region.len() >= MIN_FINGERTIP_PX {
                 spent += 1;
@@ -626,6 +667,7 @@ impl DepthStep {
         self.kept_wrists[j] = None;
         self.kept_wrists.push(None);
         self.kept_hands.push((self.next_stamp, seed));
+        self.kept_far_end_of.push(None);
         true
     }
 
@@ -641,12 +683,32 @@ impl DepthStep {
             .flatten()
     }
 
+    /// The mask value of the hand kept before whose limb hand number `n` of the last frame
+    /// is the far end of, if it is one: it met that hand at least `LIMB_END_MM` from its
+    /// own seed and went on into it without a step on at least `MIN_CONTINUOUS_CONTACT`
+    /// of the contact. That is one limb whose two ends both
+    /// stand out toward the camera, parted only by the first one's extent: a hand and its
+    /// own elbow (a forearm raised with the hand held close in front of the shoulder, the
+    /// elbow bent forward). A second hand lying against a forearm meets it mostly across a
+    /// step. Which end is the hand the depth of one frame cannot say (the nearer one
+    /// changes with noise); the tracker's tracks can ([`crate::tracks`]).
+    pub fn far_end_of(&self, n: u8) -> Option<u8> {
+        self.kept_far_end_of
+            .get((n as usize).checked_sub(1)?)
+            .copied()
+            .flatten()
+    }
+
     /// Records the region just grown as hand number `n`, seeded at `seed_mm`.
     fn keep(&mut self, seed_mm: [f32; 3], n: u32, mask: &mut Image<u8>) {
         self.kept.push(self.next_stamp);
         self.kept_seeds.push(seed_mm);
         self.kept_wrists.push(self.grown_wrist);
         self.kept_hands.push((self.next_stamp, self.region[0]));
+        let touched = self.grown_contact.map(|c| c.0);
+        let first = self.kept_hands.iter().position(|h| Some(h.0) == touched);
+        self.kept_far_end_of
+            .push(first.filter(|_| self.grown_continues).map(|j| j as u8 + 1));
         let data = mask.data_mut();
         for &p in &self.region {
             data[p as usize] = n as u8;
@@ -767,6 +829,7 @@ impl DepthStep {
         // Where the surface goes on (cut, or into a kept hand's region): how far the
         // nearest contact with a kept hand is, and the directions from the seed to both.
         let mut contact = 0u32;
+        let mut continuous = 0u32;
         let mut contact_min2 = f32::MAX;
         let mut onward = [0.0f32; 3];
         // Sums of the 3D points (and their count) where the surface goes on: cut off, and
@@ -775,6 +838,8 @@ impl DepthStep {
         self.grown_wrist = None;
         self.grown_contact = None;
         self.grown_one_sided = false;
+        self.grown_continues = false;
+        self.grown_limb_end = false;
         let mut area = 0.0f32;
         let mm_per_px = rays.mm_per_px(1.0);
         let mm_per_px2 = mm_per_px * mm_per_px;
@@ -816,6 +881,7 @@ impl DepthStep {
                 // body behind it.
                 if self.kept.contains(&sq) {
                     contact += 1;
+                    continuous += ((d[q] as f32 - zp).abs() <= step) as u32;
                     let first = self.grown_contact.map_or(sq, |c| c.0);
                     let nearest = self.grown_contact.map_or(d[q], |c| c.1.min(d[q]));
                     self.grown_contact = Some((first, nearest));
@@ -870,8 +936,12 @@ impl DepthStep {
         let one_sided = onward[2] > 0.0
             && (onward[0] * onward[0] + onward[1] * onward[1]).sqrt() >= MIN_ONE_SIDED * onward[2];
         let joins = contact > 0;
-        let distal = joins && contact_min2 >= DISTAL_MM * DISTAL_MM && one_sided;
+        let continues = continuous as f32 >= MIN_CONTINUOUS_CONTACT * contact as f32;
+        let reach2 = if continues { LIMB_END_MM } else { DISTAL_MM }.powi(2);
+        let distal = joins && contact_min2 >= reach2 && one_sided;
         if distal {
+            self.grown_continues = continues;
+            self.grown_limb_end = contact_min2 < DISTAL_MM * DISTAL_MM;
             cut += contact;
             (0..4).for_each(|a| cut_at[a] += contact_at[a]);
         }

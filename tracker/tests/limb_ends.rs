@@ -1,0 +1,139 @@
+//! One limb, one hand: a forearm raised with the hand held close in front of the shoulder
+//! bends the elbow forward, so both ends of the limb stand out toward the camera, parted
+//! only by the extent of the region grown first (far-hover). Both ends are found, the
+//! second marked as the first's far end; a track holds whichever end it started on, and no
+//! second track starts on the other, whichever of the two the depth noise makes nearer.
+//! A hand lying against another hand's forearm is not taken for a limb's far end.
+
+mod common;
+
+use vts_camera::DepthFrame;
+use vts_tracker::{Plane, Tracker, TrackerConfig};
+
+const W: u32 = 320;
+const H: u32 = 240;
+
+/// A body at 2.45 m and, in front of it, one limb 12 rows broad lying across the image:
+/// the hand from its fingertip at column 60 (2.20 m) back to the wrist at column 80
+/// (2.29 m), the forearm coming forward again to 2.25 m at column 112, and the elbow's
+/// end to `elbow_mm` at column 121 (44° across 320 px: 5.6 mm a pixel at 2.25 m, the
+/// limb 340 mm long).
+fn bent_limb(elbow_mm: f32) -> DepthFrame {
+    let mut v = vec![0u16; (W * H) as usize];
+    common::ramp(&mut v, W, (30, 290), (40, H), (2450.0, 2450.0));
+    let rows = (100, 112);
+    common::ramp(&mut v, W, (60, 80), rows, (2200.0, 2290.0));
+    common::ramp(&mut v, W, (80, 112), rows, (2290.0, 2250.0));
+    common::ramp(&mut v, W, (112, 122), rows, (2250.0, elbow_mm));
+    common::mm_frame(W, H, v)
+}
+
+/// Two hands at most, the planes `touch_mm` and 100 mm behind it (the key reaching 0.8 m
+/// behind the hover plane).
+fn tracker(touch_mm: f32) -> Tracker {
+    let mut cfg = TrackerConfig {
+        max_hands: 2,
+        ..TrackerConfig::default()
+    };
+    cfg.touch.hover = Plane::at_z(touch_mm + 100.0);
+    cfg.touch.touch = Plane::at_z(touch_mm);
+    Tracker::new(cfg, common::intrinsics(W, H), W, H).expect("tracker")
+}
+
+fn at_frame(mut f: DepthFrame, i: u64) -> DepthFrame {
+    f.sequence = i;
+    f.timestamp_s = i as f64 / 30.0;
+    f
+}
+
+#[test]
+fn both_ends_of_a_bent_limb_are_found_and_the_second_is_the_first_ones_far_end() {
+    // The elbow's end nearer than the fingertip, and farther: found first, and second.
+    for elbow_mm in [2195.0, 2225.0] {
+        let mut t = tracker(2150.0);
+        let blobs = t.detect(&bent_limb(elbow_mm)).expect("detect");
+        assert_eq!(blobs.len(), 2, "elbow at {elbow_mm} mm: {blobs:?}");
+        let (a, b) = (&blobs[0], &blobs[1]);
+        let linked = a.far_end_of == Some(b.hand) || b.far_end_of == Some(a.hand);
+        assert!(linked, "elbow at {elbow_mm} mm: {blobs:?}");
+        assert!(
+            a.far_end_of.is_none() || b.far_end_of.is_none(),
+            "{blobs:?}"
+        );
+    }
+}
+
+#[test]
+fn one_track_holds_a_bent_limb_whichever_end_is_nearer() {
+    let mut t = tracker(2150.0);
+    // Raised with the elbow still back, then the elbow's end as near as the fingertip,
+    // nearer on every other frame.
+    let mut ids = Vec::new();
+    for i in 0..40u64 {
+        let elbow_mm = match i {
+            0..=5 => 2260.0,
+            _ if i % 2 == 0 => 2195.0,
+            _ => 2225.0,
+        };
+        let out = t
+            .process(&at_frame(bent_limb(elbow_mm), i))
+            .expect("process");
+        assert!(out.hands.len() <= 1, "frame {i}: {:?}", out.hands);
+        if let Some(h) = out.hands.first() {
+            let tip = h.measured.expect("measured every frame").tip_px;
+            assert!(
+                (tip[0] - 62.0).abs() < 5.0,
+                "frame {i}: the fingertip at {tip:?}"
+            );
+            ids.push(h.id);
+        }
+    }
+    assert!(ids.len() >= 35, "reported on {} of 40 frames", ids.len());
+    assert!(ids.iter().all(|&id| id == ids[0]), "{ids:?}");
+}
+
+/// A body at 1.4 m; hand A pushed to 0.99 m (fingertip to the right), its forearm running
+/// left and back to 1.13 m; hand B pointing left, its own forearm going right and back,
+/// `drop` rows below A's forearm; at 0 it lies against its underside, as in `crossing.rs`.
+/// The region grown from B's fingertip then takes in the piece of A's forearm beyond A's
+/// extent, and meets A's region across that forearm without a step: B looks like the far
+/// end of A's limb.
+fn crossing(drop: u32) -> DepthFrame {
+    let mut v = vec![0u16; (W * H) as usize];
+    common::ramp(&mut v, W, (60, 260), (50, H), (1400.0, 1400.0));
+    common::ramp(&mut v, W, (200, 240), (90, 110), (1030.0, 990.0));
+    common::ramp(&mut v, W, (110, 200), (93, 107), (1130.0, 1030.0));
+    common::ramp(
+        &mut v,
+        W,
+        (100, 140),
+        (107 + drop, 128 + drop),
+        (1030.0, 1070.0),
+    );
+    common::ramp(
+        &mut v,
+        W,
+        (140, 190),
+        (116 + drop, 128 + drop),
+        (1070.0, 1250.0),
+    );
+    common::mm_frame(W, H, v)
+}
+
+#[test]
+fn two_hands_tracked_before_they_meet_keep_both_ids_when_they_look_like_one_limb() {
+    let mut t = tracker(950.0);
+    let linked = t.detect(&crossing(0)).expect("detect").to_vec();
+    assert_eq!(linked.len(), 2, "{linked:?}");
+    assert!(linked.iter().any(|b| b.far_end_of.is_some()), "{linked:?}");
+    // B seen apart from A first (30 rows lower), then lying against A's forearm.
+    let mut ids = Vec::new();
+    for i in 0..30u64 {
+        let drop = if i < 10 { 30 } else { 0 };
+        let out = t.process(&at_frame(crossing(drop), i)).expect("process");
+        if i >= 5 {
+            ids.push(out.hands.iter().map(|h| h.id).collect::<Vec<_>>());
+        }
+    }
+    assert!(ids.iter().all(|f| *f == ids[0] && f.len() == 2), "{ids:?}");
+}
