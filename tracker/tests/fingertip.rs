@@ -1,12 +1,13 @@
 //! A finger pointing at the camera: its tip stands out of the hand by more than the depth
 //! step (the finger's side is seen edge-on), so it is a region of its own, too small for a
 //! hand. The hand grown beside it takes it in, and the fingertip is read there; a speck of
-//! noise as near is not taken for a fingertip.
+//! noise as near is not taken for a fingertip. A far hand's fingertip, a few pixels broad
+//! and parted from its palm by the mixed pixels at the finger's root, is taken in too.
 
 mod common;
 
 use vts_camera::DepthFrame;
-use vts_tracker::{Tracker, TrackerConfig};
+use vts_tracker::{Plane, Tracker, TrackerConfig};
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -37,8 +38,12 @@ fn hand_with(near: impl Fn(i32, i32) -> Option<u16>) -> DepthFrame {
 }
 
 fn tips(frame: &DepthFrame) -> Vec<([f32; 2], f32)> {
-    let mut t =
-        Tracker::new(TrackerConfig::default(), common::intrinsics(W, H), W, H).expect("tracker");
+    tips_with(TrackerConfig::default(), frame)
+}
+
+/// The fingertips (pixels, depth mm) `cfg` finds in `frame`.
+fn tips_with(cfg: TrackerConfig, frame: &DepthFrame) -> Vec<([f32; 2], f32)> {
+    let mut t = Tracker::new(cfg, common::intrinsics(W, H), W, H).expect("tracker");
     t.detect(frame)
         .expect("detect")
         .iter()
@@ -127,4 +132,56 @@ fn an_open_palm_tilted_back_has_its_fingertip_at_the_fingers_not_the_heel() {
         "tip {tip:?}, the fingertips at ({cx}, {tip_y})"
     );
     assert!((z - 1030.0).abs() < 8.0, "tip depth {z}");
+}
+
+/// A hand 2.24 m away, pointing right (44° across 320 px: 5.6 mm a pixel): a body at
+/// 2.45 m; the palm, 14 px square (78 mm) at 2.24 m; its forearm, 10 px broad, coming from
+/// the left and back to 2.33 m; and, right of the palm beyond 2 columns of mixed pixels at
+/// 2.27 m (the finger's root, where the camera mixes the finger with the body behind it),
+/// the finger's last 4 × 3 px at `finger_mm`.
+fn far_pointing_hand(finger_mm: u16) -> DepthFrame {
+    let mut v = vec![0u16; (W * H) as usize];
+    common::ramp(&mut v, W, (60, 260), (50, H), (2450.0, 2450.0));
+    common::ramp(&mut v, W, (100, 150), (112, 122), (2330.0, 2245.0));
+    common::ramp(&mut v, W, (150, 164), (110, 124), (2240.0, 2240.0));
+    common::ramp(&mut v, W, (164, 166), (116, 119), (2270.0, 2270.0));
+    common::ramp(
+        &mut v,
+        W,
+        (166, 170),
+        (116, 119),
+        (finger_mm as f32, finger_mm as f32),
+    );
+    common::mm_frame(W, H, v)
+}
+
+fn far_tips(frame: &DepthFrame) -> Vec<([f32; 2], f32)> {
+    let mut cfg = TrackerConfig::default();
+    cfg.touch.hover = Plane::at_z(2250.0);
+    cfg.touch.touch = Plane::at_z(2150.0);
+    tips_with(cfg, frame)
+}
+
+#[test]
+fn a_far_fingertip_parted_from_its_palm_by_mixed_pixels_is_the_hands_tip() {
+    // 8 px after the median (under `MIN_FINGERTIP_PX`), 70 mm nearer than the mixed pixels
+    // beside it and 40 mm nearer than the palm.
+    let found = far_tips(&far_pointing_hand(2200));
+    assert_eq!(found.len(), 1, "one hand: {found:?}");
+    let (px, z) = found[0];
+    assert!(px[0] > 166.0 && (px[1] - 117.0).abs() < 2.0, "tip {px:?}");
+    assert!((z - 2200.0).abs() < 10.0, "tip depth {z}");
+}
+
+#[test]
+fn a_far_speck_more_than_a_finger_in_front_of_the_palm_is_not_its_fingertip() {
+    // 140 mm nearer than the palm: no finger reaches so far in front of it.
+    let found = far_tips(&far_pointing_hand(2100));
+    assert_eq!(found.len(), 1, "one hand: {found:?}");
+    let (px, z) = found[0];
+    assert!(px[0] < 166.0, "tip {px:?}");
+    assert!(
+        z > 2230.0,
+        "tip depth {z}: on the palm's side, not the speck's 2100 mm"
+    );
 }

@@ -65,7 +65,11 @@
 //! A region smaller than a hand but otherwise one, of at least `MIN_FINGERTIP_PX` pixels,
 //! is remembered as a fragment: a later region that meets it across a step toward the
 //! camera takes it in and grows on from it. That is a fingertip pointing at the camera,
-//! parted from its hand by the finger's steep side; the fingertip is then read on it.
+//! parted from its hand by the finger's steep side; the fingertip is then read on it. A
+//! smaller one, of at least `MIN_FAR_FINGERTIP_PX` pixels and `MIN_FINGERTIP_MM2`, is taken
+//! in the same way when it stands no more than a finger's length (`FINGER_MM`) nearer than
+//! the region's own nearest point: a far hand's fingertip, 2–3 pixels broad, parted from the
+//! palm by the mixed pixels at the finger's root.
 //!
 //! Seeds of either kind must pass the frame's amplitude test ([`crate::reflectivity`]):
 //! a seed on a wrapped surface would spend an attempt.
@@ -147,6 +151,34 @@ const LIMB_END_MM: f32 = 40.0;
 /// depth noise leaves beside a hand at 2 m and beyond is 1–11 pixels (far-user-raise), and
 /// taken in it would read the fingertip 50–90 mm too near.
 const MIN_FINGERTIP_PX: usize = 13;
+
+/// Fewest pixels of a smaller fragment that is taken in as a hand's fingertip when it stands
+/// no more than `FINGER_MM` nearer than the hand's own nearest point and covers
+/// `MIN_FINGERTIP_MM2`: more than half a 3×3
+/// window, the smallest patch the default 3×3 median passes whole. At 2.2–2.6 m a finger
+/// is 2–3 pixels broad (the zcam: 5.6 mm a pixel at 2.2 m), and the mixed pixels at its
+/// root part its last 5–10 pixels from the palm (far-hover, tall-user-far); left out, the
+/// fingertip is read on the palm's far corner, 50–90 mm off. Taken in, on the three far
+/// scenarios' 9 runs (far-hover, far-user-raise, tall-user-far), 58 frames' fingertips
+/// moved: 51 nearer the truth, 7 farther (specks of noise); the median error of those
+/// frames 50 → 20 mm. 4 pixels gave far-user-raise a false touch; 8 found less.
+const MIN_FAR_FINGERTIP_PX: usize = 5;
+
+/// Least area of a smaller fragment (`MIN_FAR_FINGERTIP_PX`) taken in as a fingertip, mm²:
+/// half a fingertip seen end on (16–20 mm across, about 250 mm²), as the median leaves it.
+/// At 1 m that is 16 pixels, more than `MIN_FINGERTIP_PX`: the smaller fragments taken in
+/// lie 1.8 m away or farther, where 5 pixels cover 100 mm²; nearer, a few pixels standing
+/// out of a hand are a speck of noise, not a fingertip.
+const MIN_FINGERTIP_MM2: f32 = 100.0;
+
+/// How much nearer than the hand's own nearest point (the seed of the region taking it in)
+/// a smaller fragment (`MIN_FAR_FINGERTIP_PX`) may stand to be its fingertip, mm: a finger's
+/// length, 8 cm for the median middle finger (ANSUR II 2012) and 10 cm for long hands.
+const FINGER_MM: f32 = 100.0;
+
+/// Most smaller fragments remembered a frame (`MIN_FAR_FINGERTIP_PX`): they spend no
+/// attempt, so a noisy frame may hold many; a warm tracker never allocates for them.
+const MAX_SMALL_FRAGMENTS: usize = 32;
 
 /// Adds `d` (image plane, mm) to `onward[..2]` and its length to `onward[2]`. The length is
 /// `max + 0.4·min` of the components, within 8 % of the Euclidean: a region's border can
@@ -265,6 +297,9 @@ pub struct DepthStep {
     kept: Vec<u32>,
     /// Stamps of this frame's regions smaller than a hand ([`Verdict::Small`]).
     fragments: Vec<u32>,
+    /// Stamps and seed depths (mm) of this frame's smaller fragments, of
+    /// `MIN_FAR_FINGERTIP_PX` pixels up to `MIN_FINGERTIP_PX`.
+    small_fragments: Vec<(u32, u16)>,
     /// The kept regions' seeds (their nearest points), camera frame, mm.
     kept_seeds: Vec<[f32; 3]>,
     /// The kept regions' wrists (see [`DepthStep::wrist`]).
@@ -320,6 +355,7 @@ impl DepthStep {
             self.stamp.fill(0);
             self.kept.clear();
             self.fragments.clear();
+            self.small_fragments.clear();
             self.next_stamp = 0;
         }
         self.next_stamp += 1;
@@ -356,6 +392,8 @@ impl DepthStep {
         self.kept_hands.clear();
         self.kept_far_end_of.clear();
         self.fragments.clear();
+        self.small_fragments.clear();
+        self.small_fragments.reserve(MAX_SMALL_FRAGMENTS);
         // Worst cases, once: a warm tracker never allocates here.
         self.kept.reserve(attempts_for(max_hands) + max_hands);
         self.fragments.reserve(attempts_for(max_hands) + max_hands);
@@ -478,6 +516,12 @@ impl DepthStep {
                 }
             } else if verdict == Verdict::Small && self.region.len() >= MIN_FINGERTIP_PX {
                 self.fragments.push(self.next_stamp);
+            } else if verdict == Verdict::Small
+                && self.region.len() >= MIN_FAR_FINGERTIP_PX
+                && self.grown_area_mm2 >= MIN_FINGERTIP_MM2
+                && self.small_fragments.len() < MAX_SMALL_FRAGMENTS
+            {
+                self.small_fragments.push((self.next_stamp, seed_z));
             } else if verdict == Verdict::AtEdge {
                 // The rest of this surface within the band is cut by the image's edge too:
                 // its seeds would grow more of the same (a desk's front edge along the image
@@ -909,7 +953,14 @@ impl DepthStep {
                 if zq < zp - step {
                     // A fragment nearer than this region and beside it is its fingertip,
                     // parted by the finger's steep side: taken in (and grown on from).
-                    if !self.fragments.contains(&sq) {
+                    // A smaller one only within a finger's length of this region's nearest
+                    // point: a speck of noise farther in front is not the hand's.
+                    let fingertip = self.fragments.contains(&sq)
+                        || self
+                            .small_fragments
+                            .iter()
+                            .any(|&(f, z)| f == sq && z as f32 >= seed_z as f32 - FINGER_MM);
+                    if !fingertip {
                         occluded += 1;
                         continue;
                     }
