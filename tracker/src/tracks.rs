@@ -15,7 +15,8 @@
 //! fingertip, or its last offset from the centroid when it hopped for the frame
 //! (`association.tip_hop_mm`). Of the two ends of one limb that the segmentation found
 //! both of ([`Blob::far_end_of`]), a track may hold either, but no new track starts on the
-//! second: one limb has one hand ([`claimed`]).
+//! other, and a tentative one there gives way: one limb has one hand ([`claimed`],
+//! [`Tracks::one_per_limb`]).
 
 use crate::assoc::{Candidate, Gate, MAX};
 use crate::config::TrackerConfig;
@@ -154,7 +155,7 @@ impl Tracks {
         self.list.len().min(MAX)
     }
 
-    /// Keeps a tentative track off the far end of a limb ([`Blob::far_end_of`]) whose other
+    /// Keeps a tentative track off either end of a limb ([`Blob::far_end_of`]) whose other
     /// end another track holds in `assignment` (by track, the blob each takes): it loses its
     /// measurement this frame, and so goes (a tentative track that misses a frame was a
     /// fragment). One limb has one hand. Two confirmed tracks both keep theirs: each has

@@ -78,7 +78,9 @@ fn one_track_holds_a_bent_limb_whichever_end_is_nearer() {
         let out = t
             .process(&at_frame(bent_limb(elbow_mm), i))
             .expect("process");
-        assert!(out.hands.len() <= 1, "frame {i}: {:?}", out.hands);
+        // One hand on every frame once confirmed (`confirm_frames` = 2: from the second).
+        let expected = usize::from(i >= 1);
+        assert_eq!(out.hands.len(), expected, "frame {i}: {:?}", out.hands);
         if let Some(h) = out.hands.first() {
             let tip = h.measured.expect("measured every frame").tip_px;
             assert!(
@@ -88,7 +90,6 @@ fn one_track_holds_a_bent_limb_whichever_end_is_nearer() {
             ids.push(h.id);
         }
     }
-    assert!(ids.len() >= 35, "reported on {} of 40 frames", ids.len());
     assert!(ids.iter().all(|&id| id == ids[0]), "{ids:?}");
 }
 

@@ -311,8 +311,8 @@ pub struct DepthStep {
     /// Per kept hand (mask value − 1), the mask value of the hand kept before whose limb it
     /// goes on from (see [`DepthStep::far_end_of`]).
     kept_far_end_of: Vec<Option<u8>>,
-    /// Whether the region grown last goes on into the kept region it touches without a
-    /// step on most of the contact (that region's own surface, cut off by its extent).
+    /// Whether the region grown last, distal to a kept hand, goes on into it without a step
+    /// on most of the contact (that hand's own surface, cut off by its extent).
     grown_continues: bool,
     /// Whether the region grown last is judged as a hand only as the far end of a kept
     /// hand's limb (nearer its contact than `DISTAL_MM`): if it is not one, it is that
@@ -729,13 +729,13 @@ impl DepthStep {
 
     /// The mask value of the hand kept before whose limb hand number `n` of the last frame
     /// is the far end of, if it is one: it met that hand at least `LIMB_END_MM` from its
-    /// own seed and went on into it without a step on at least `MIN_CONTINUOUS_CONTACT`
-    /// of the contact. That is one limb whose two ends both
-    /// stand out toward the camera, parted only by the first one's extent: a hand and its
-    /// own elbow (a forearm raised with the hand held close in front of the shoulder, the
-    /// elbow bent forward). A second hand lying against a forearm meets it mostly across a
-    /// step. Which end is the hand the depth of one frame cannot say (the nearer one
-    /// changes with noise); the tracker's tracks can ([`crate::tracks`]).
+    /// own seed and went on into it without a step on at least `MIN_CONTINUOUS_CONTACT` of
+    /// the contact. That is one limb whose two ends both stand out toward the camera, parted
+    /// only by the first one's extent: a hand and its own elbow (a forearm raised with the
+    /// hand held close in front of the shoulder, the elbow bent forward). A second hand
+    /// lying against a forearm meets it mostly across a step. Which end is the hand the
+    /// depth of one frame cannot say (the nearer one changes with noise); the tracker's
+    /// tracks can ([`crate::tracks`]).
     pub fn far_end_of(&self, n: u8) -> Option<u8> {
         self.kept_far_end_of
             .get((n as usize).checked_sub(1)?)
