@@ -149,13 +149,14 @@ const LIMB_END_MM: f32 = 40.0;
 /// hand's fingertip, more than half a 5×5 window. A fingertip pointing at the camera, parted
 /// from its hand by the finger's steep side, covers 25–40 pixels at 1 m (fast-taps); what
 /// depth noise leaves beside a hand at 2 m and beyond is 1–11 pixels (far-user-raise), and
-/// taken in it would read the fingertip 50–90 mm too near.
+/// taken in it would read the fingertip 50–90 mm too near (a smaller fragment is taken in
+/// only within `FINGER_MM` of the hand: `MIN_FAR_FINGERTIP_PX`).
 const MIN_FINGERTIP_PX: usize = 13;
 
 /// Fewest pixels of a smaller fragment that is taken in as a hand's fingertip when it stands
 /// no more than `FINGER_MM` nearer than the hand's own nearest point and covers
-/// `MIN_FINGERTIP_MM2`: more than half a 3×3
-/// window, the smallest patch the default 3×3 median passes whole. At 2.2–2.6 m a finger
+/// `MIN_FINGERTIP_MM2`: more than half a 3×3 window, the smallest patch the default 3×3
+/// median passes whole. At 2.2–2.6 m a finger
 /// is 2–3 pixels broad (the zcam: 5.6 mm a pixel at 2.2 m), and the mixed pixels at its
 /// root part its last 5–10 pixels from the palm (far-hover, tall-user-far); left out, the
 /// fingertip is read on the palm's far corner, 50–90 mm off. Taken in, on the three far
@@ -166,9 +167,9 @@ const MIN_FAR_FINGERTIP_PX: usize = 5;
 
 /// Least area of a smaller fragment (`MIN_FAR_FINGERTIP_PX`) taken in as a fingertip, mm²:
 /// half a fingertip seen end on (16–20 mm across, about 250 mm²), as the median leaves it.
-/// At 1 m that is 16 pixels, more than `MIN_FINGERTIP_PX`: the smaller fragments taken in
-/// lie 1.8 m away or farther, where 5 pixels cover 100 mm²; nearer, a few pixels standing
-/// out of a hand are a speck of noise, not a fingertip.
+/// With the zcam at 320×240 that is 16 pixels at 1 m, more than `MIN_FINGERTIP_PX`: the
+/// smaller fragments taken in lie 1.8 m away or farther, where 5 pixels cover 100 mm².
+/// Nearer, a few pixels standing out of a hand are a speck of noise, not a fingertip.
 const MIN_FINGERTIP_MM2: f32 = 100.0;
 
 /// How much nearer than the hand's own nearest point (the seed of the region taking it in)
