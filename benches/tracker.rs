@@ -15,6 +15,7 @@ use vts_tracker::image::{DepthImage, Image};
 use vts_tracker::keying::{Key, KeyStats};
 use vts_tracker::label::{label_bfs, Labeller};
 use vts_tracker::median::{median_naive, Median, MedianSize};
+use vts_tracker::noise::DepthNoise;
 use vts_tracker::reflectivity::Reflectivity;
 use vts_tracker::segment::{DepthStep, XDepth};
 use vts_tracker::{Tracker, TrackerConfig};
@@ -117,6 +118,10 @@ fn bench(c: &mut Criterion) {
                 )
             })
         });
+        let mut noise = DepthNoise::default();
+        c.bench_function("stage_depth_noise", |b| {
+            b.iter(|| noise.prepare(black_box(&s.decoded), f.amplitude()))
+        });
         c.bench_function("stage_segment_depth_step", |b| {
             b.iter(|| {
                 ds.segment(
@@ -124,6 +129,7 @@ fn bench(c: &mut Criterion) {
                     black_box(&s.filtered),
                     &s.decoded,
                     refl.light(&s.decoded, f.amplitude(), &rays),
+                    noise.seeds(f.amplitude(), cfg.depth_step.seed_noise_sigmas),
                     &s.key,
                     &rays,
                     2,

@@ -245,3 +245,46 @@ fn the_mirror_scenarios_against_the_real_frames() {
         );
     }
 }
+
+/// The frame's depth in mm (0: none) as the tracker's image, and its amplitude.
+fn depth_mm_and_amplitude(f: &DepthFrame) -> (vts_tracker::image::DepthImage, Vec<u16>) {
+    let (w, h) = (f.width() as usize, f.height() as usize);
+    let mm = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x as u32, y as u32)))
+        .map(|(x, y)| f.metres(x, y).map_or(0, |m| (m * 1000.0).round() as u16))
+        .collect();
+    let amp = f.amplitude().expect("the ADI frame has amplitude").to_vec();
+    (
+        vts_tracker::image::DepthImage::from_vec(w, h, mm).expect("size"),
+        amp,
+    )
+}
+
+#[test]
+fn the_tracker_measures_the_real_adi_frames_noise_falling_with_its_amplitude() {
+    // The tracker's seed test and fingertip-depth filter read the frame's own depth noise
+    // by amplitude (vts_tracker::noise). On the real ADI frame it must fall as a TOF
+    // camera's does (σ ∝ √(A + B)/A): measured 15.7 mm at the 5th percentile of its
+    // amplitude, 3.1 mm at the median, 1.0 mm at the 95th.
+    let Some(f) = real("adi-tof-wave.toml") else {
+        return;
+    };
+    let (z, amp) = depth_mm_and_amplitude(&f);
+    let mut noise = vts_tracker::noise::DepthNoise::default();
+    noise.prepare(&z, Some(&amp));
+    let mut lit: Vec<u16> = amp
+        .iter()
+        .zip(z.data())
+        .filter(|&(&a, &d)| a > 0 && d > 0)
+        .map(|(&a, _)| a)
+        .collect();
+    lit.sort_unstable();
+    let at = |q: f32| noise.sigma_mm(lit[((lit.len() - 1) as f32 * q) as usize]);
+    let (dim, mid, bright) = (at(0.05), at(0.5), at(0.95));
+    assert!(
+        dim > 3.0 * bright && dim >= mid && mid >= bright,
+        "σ {dim} / {mid} / {bright} mm at the 5th / 50th / 95th percentile of amplitude"
+    );
+    assert!((4.0..40.0).contains(&dim), "dimmest σ {dim} mm");
+    assert!(bright <= 3.0, "brightest σ {bright} mm");
+}

@@ -323,6 +323,13 @@ impl TrackerConfig {
         positive("x_depth.hand_margin_mm", self.x_depth.hand_margin_mm)?;
         let d = &self.depth_step;
         positive("depth_step.seed_margin_mm", d.seed_margin_mm)?;
+        if !(0.0..=MAX_SETTING).contains(&d.seed_noise_sigmas) {
+            return Err(TrackerError::Config {
+                key: "depth_step.seed_noise_sigmas",
+                value: d.seed_noise_sigmas.to_string(),
+                expected: "0 (off) to 1e6 standard deviations",
+            });
+        }
         positive("depth_step.step_mm", d.step_mm)?;
         positive("depth_step.band_mm", d.band_mm)?;
         positive("depth_step.extent_mm", d.extent_mm)?;

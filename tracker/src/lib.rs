@@ -43,6 +43,7 @@ pub mod keying;
 pub mod label;
 pub mod median;
 pub mod moments;
+pub mod noise;
 pub mod plane;
 pub mod reflectivity;
 pub mod screen;

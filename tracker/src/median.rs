@@ -34,6 +34,17 @@ pub enum MedianSize {
 }
 
 impl MedianSize {
+    /// How much the filter scales the σ of Gaussian noise on a flat surface: √(π / 2n) for
+    /// the median of n samples (asymptotically; 0.42 for 3×3, 0.25 for 5×5).
+    pub fn noise_factor(self) -> f32 {
+        let n = (2 * self.radius() + 1).pow(2) as f32;
+        if n <= 1.0 {
+            1.0
+        } else {
+            (std::f32::consts::PI / (2.0 * n)).sqrt()
+        }
+    }
+
     /// Half the window's side.
     pub fn radius(self) -> usize {
         match self {

@@ -110,6 +110,9 @@ pub struct Blob {
     /// end of (see [`crate::segment::DepthStep::far_end_of`]): at most one of the two is a
     /// hand.
     pub far_end_of: Option<u8>,
+    /// The noise the sensor predicts for the fingertip's depth this frame (σ, mm; 0:
+    /// unknown): a raw sample's at its amplitude ([`crate::noise`]) through the median.
+    pub tip_noise_mm: f32,
 }
 
 /// Measures component `label` (1-based, `c` its statistics), its fingertip by `tip`.
@@ -230,6 +233,7 @@ pub fn measure(
         bbox_px: c.bbox,
         hand: c.value,
         far_end_of: None,
+        tip_noise_mm: 0.0,
     }
 }
 

@@ -18,6 +18,7 @@ use crate::keying::{Key, KeyStats};
 use crate::label::Labeller;
 use crate::median::Median;
 use crate::moments::{measure, Blob, TipCriterion};
+use crate::noise::DepthNoise;
 use crate::reflectivity::Reflectivity;
 use crate::screen::ScreenMap;
 use crate::segment::{DepthStep, SegmentMethod, SegmentStats, SurfaceBand, XDepth};
@@ -125,6 +126,7 @@ pub struct Scratch {
     decoder: Decoder,
     median: Median,
     reflectivity: Reflectivity,
+    noise: DepthNoise,
     blobs: Vec<Blob>,
 }
 
@@ -248,6 +250,7 @@ impl Tracker {
         let amplitude = frame.amplitude();
         s.reflectivity
             .prepare(self.cfg.min_reflectivity, &s.decoded, amplitude, &self.rays);
+        s.noise.prepare(&s.decoded, amplitude);
         self.key.apply(&s.decoded, &mut s.keyed, &mut s.key)?;
         s.reflectivity
             .remove_unlit(&mut s.keyed, &s.key.spans, amplitude, &self.rays);
@@ -263,6 +266,8 @@ impl Tracker {
                 &s.filtered,
                 &s.decoded,
                 s.reflectivity.light(&s.decoded, amplitude, &self.rays),
+                s.noise
+                    .seeds(amplitude, self.cfg.depth_step.seed_noise_sigmas),
                 &s.key,
                 &self.rays,
                 self.cfg.max_hands,
@@ -317,6 +322,8 @@ impl Tracker {
             if self.cfg.segmentation == SegmentMethod::DepthStep {
                 b.far_end_of = s.depth_step.far_end_of(c.value);
             }
+            b.tip_noise_mm =
+                self.cfg.median.noise_factor() * s.noise.sigma_at(amplitude, w, b.tip_px);
             s.blobs.push(b);
         }
         // Keep the largest `max_hands`, then order them left to right for stable output.

@@ -200,14 +200,15 @@ impl Tracks {
                     let scale = cands.get(mi).map_or(1.0, |c| c.mm_per_px);
                     let z = tr.pointer_measurement(hop_mm, &blobs[mi], scale);
                     tr.filter.update(Some(z));
-                    tr.depth.update(Some(blobs[mi].tip_mm[2]));
+                    tr.depth
+                        .update(Some(blobs[mi].tip_mm[2]), blobs[mi].tip_noise_mm);
                     tr.missed = 0;
                     tr.lost_s = 0.0;
                     tr.last_tip_mm = blobs[mi].tip_mm;
                 }
                 None => {
                     tr.filter.update(None);
-                    tr.depth.update(None);
+                    tr.depth.update(None, 0.0);
                     tr.hopped = None;
                     tr.missed += 1;
                     tr.lost_s += dt;
@@ -300,7 +301,7 @@ impl Tracks {
                 id,
                 side,
                 filter: PointFilter::new(&cfg.filter, b.tip_px),
-                depth: DepthFilter::new(cfg.depth_filter, b.tip_mm[2]),
+                depth: DepthFilter::new(cfg.depth_filter, b.tip_mm[2], b.tip_noise_mm),
                 touch: TouchTracker::default(),
                 missed: 0,
                 lost_s: 0.0,

@@ -11,8 +11,13 @@
 //!   acceleration's `a dt²` (a few mm for a push at 30 fps). Its median absolute value over
 //!   the last `noise_window` frames, `σ̂ = 1.4826 · median|Δ²z| / √6`, follows the sensor's
 //!   noise at the hand's distance and amplitude, on any camera, and ignores the few frames
-//!   of a push. Until 3 consecutive measurements exist it is `initial_noise_mm`; it never
-//!   goes under `min_noise_mm`.
+//!   of a push. It never goes under `min_noise_mm`. Until the window is full it is at
+//!   least the noise the sensor predicts for the fingertip's depth this frame (from the
+//!   frame's amplitude, [`crate::noise`]; `initial_noise_mm` when the frame has none, and
+//!   then only until 3 consecutive measurements exist): a median of a few second
+//!   differences is often far below the noise (at 2.6 m it made the filter follow a 47 mm
+//!   outlier into a false touch in `tall-user-far`), while the sensor's figure is the
+//!   steady estimate's within a factor of 2 (at 2.6 m and at 1.5 m, measured).
 //! - process noise of a white acceleration `accel_sigma_mm_s2` (the hand's acceleration
 //!   along the optical axis).
 //! - an outlier gate: a measurement more than `outlier_gate_sd` standard deviations of its
@@ -45,7 +50,8 @@ pub struct DepthFilterConfig {
     pub accel_sigma_mm_s2: f32,
     /// Frames of second differences the noise estimate takes the median of (3 to 32).
     pub noise_window: u32,
-    /// The fingertip depth's noise before it can be estimated, mm.
+    /// The fingertip depth's noise before it can be estimated when the frame has no
+    /// amplitude to predict it from, mm.
     pub initial_noise_mm: f32,
     /// The smallest noise the estimate reports, mm (the depth's quantisation and the
     /// fingertip's own shape keep real measurements above it).
@@ -88,12 +94,20 @@ pub struct DepthFilter {
     head: usize,
     /// The last measurement, when the gate held it as a suspected outlier.
     held: Option<f32>,
+    /// The sensor's predicted noise of the last measurement, mm (0: unknown).
+    sensor_sd: f32,
 }
 
 impl DepthFilter {
-    /// A filter at measured depth `z_mm`, at rest.
-    pub fn new(cfg: DepthFilterConfig, z_mm: f32) -> Self {
-        let r = cfg.initial_noise_mm * cfg.initial_noise_mm;
+    /// A filter at measured depth `z_mm`, at rest; `sensor_sd_mm` is the noise the sensor
+    /// predicts for it (0: unknown).
+    pub fn new(cfg: DepthFilterConfig, z_mm: f32, sensor_sd_mm: f32) -> Self {
+        let sd = if sensor_sd_mm > 0.0 {
+            sensor_sd_mm
+        } else {
+            cfg.initial_noise_mm
+        };
+        let r = sd * sd;
         let v = cfg.initial_speed_sd_mm_s * cfg.initial_speed_sd_mm_s;
         Self {
             cfg,
@@ -105,6 +119,7 @@ impl DepthFilter {
             len: 0,
             head: 0,
             held: None,
+            sensor_sd: sensor_sd_mm.max(0.0),
         }
     }
 
@@ -120,13 +135,17 @@ impl DepthFilter {
     }
 
     /// Takes this frame's measured depth (`None`: not measured, the run of consecutive
-    /// measurements breaks), unless the outlier gate holds it.
-    pub fn update(&mut self, z_mm: Option<f32>) {
+    /// measurements breaks), unless the outlier gate holds it; `sensor_sd_mm` is the noise
+    /// the sensor predicts for it (0: unknown).
+    pub fn update(&mut self, z_mm: Option<f32>, sensor_sd_mm: f32) {
         let Some(z) = z_mm else {
             self.run = 0;
             self.held = None;
             return;
         };
+        if sensor_sd_mm > 0.0 {
+            self.sensor_sd = sensor_sd_mm;
+        }
         let gate = self.gate_mm();
         if (z - self.x[0]).abs() > gate {
             match self.held.take() {
@@ -190,14 +209,28 @@ impl DepthFilter {
 
     /// The fingertip depth's estimated measurement noise, mm.
     pub fn noise_mm(&self) -> f32 {
-        if self.len < 3 {
-            return self.cfg.initial_noise_mm.max(self.cfg.min_noise_mm);
-        }
-        let mut v = self.d2;
-        let v = &mut v[..self.len];
-        let mid = self.len / 2;
-        let (_, m, _) = v.select_nth_unstable_by(mid, f32::total_cmp);
-        (1.4826 * *m / 6f32.sqrt()).max(self.cfg.min_noise_mm)
+        let known = self.sensor_sd > 0.0;
+        let prior = if known {
+            self.sensor_sd
+        } else {
+            self.cfg.initial_noise_mm
+        };
+        let window = (self.cfg.noise_window as usize).clamp(3, MAX_NOISE_WINDOW);
+        let sigma = if self.len < 3 {
+            prior
+        } else {
+            let mut v = self.d2;
+            let v = &mut v[..self.len];
+            let mid = self.len / 2;
+            let (_, m, _) = v.select_nth_unstable_by(mid, f32::total_cmp);
+            let measured = 1.4826 * *m / 6f32.sqrt();
+            if known && self.len < window {
+                measured.max(prior)
+            } else {
+                measured
+            }
+        };
+        sigma.max(self.cfg.min_noise_mm)
     }
 
     /// The filtered depth, mm.
@@ -240,18 +273,55 @@ mod tests {
 
     fn run(sigma: f32, frames: usize) -> (DepthFilter, f32, f32) {
         let mut normal = normals(0x9E37_79B9_7F4A_7C15);
-        let mut f = DepthFilter::new(DepthFilterConfig::default(), 2500.0);
+        let mut f = DepthFilter::new(DepthFilterConfig::default(), 2500.0, 0.0);
         let (mut raw, mut filtered) = (0.0, 0.0);
         for _ in 0..frames {
             f.predict(1.0 / 30.0);
             let n = normal();
             let z = 2500.0 + sigma * n;
-            f.update(Some(z));
+            f.update(Some(z), 0.0);
             raw += (z - 2500.0).powi(2);
             filtered += (f.depth_mm() - 2500.0).powi(2);
         }
         let n = frames as f32;
         (f, (raw / n).sqrt(), (filtered / n).sqrt())
+    }
+
+    /// Over `runs` new tracks at rest at 2.5 m under noise σ 20 mm, the mean of each
+    /// track's largest filtered error in its first half second; the filter told the
+    /// sensor's noise (`sensor_sd`, 0: not told).
+    fn young_track_excursion(sensor_sd: f32, runs: u64) -> f32 {
+        let mut total = 0.0;
+        for r in 0..runs {
+            let mut normal = normals(0x9E37_79B9_7F4A_7C15 ^ (r + 1).wrapping_mul(0x2545_F491));
+            let mut f = DepthFilter::new(
+                DepthFilterConfig::default(),
+                2500.0 + 20.0 * normal(),
+                sensor_sd,
+            );
+            let mut worst = 0.0f32;
+            for _ in 0..15 {
+                f.predict(1.0 / 30.0);
+                f.update(Some(2500.0 + 20.0 * normal()), sensor_sd);
+                worst = worst.max((f.depth_mm() - 2500.0).abs());
+            }
+            total += worst;
+        }
+        total / runs as f32
+    }
+
+    #[test]
+    fn the_sensors_noise_keeps_a_young_track_from_following_its_first_noisy_frames() {
+        // Until the noise window fills, a median of a few second differences is often far
+        // under the noise, and the filter follows single frames (at 2.6 m, into a false
+        // touch). Told the sensor's figure, it does not.
+        let blind = young_track_excursion(0.0, 200);
+        let told = young_track_excursion(20.0, 200);
+        // Measured: 27.7 mm told, 48.4 mm blind.
+        assert!(
+            told < 0.7 * blind,
+            "largest error {told} mm told, {blind} mm blind"
+        );
     }
 
     #[test]
@@ -278,7 +348,7 @@ mod tests {
             min_noise_mm: 1.0,
             ..DepthFilterConfig::default()
         };
-        let mut f = DepthFilter::new(cfg, 1000.0);
+        let mut f = DepthFilter::new(cfg, 1000.0, 0.0);
         for i in 0..30 {
             f.predict(1.0 / 30.0);
             let z = if i < 10 {
@@ -286,7 +356,7 @@ mod tests {
             } else {
                 1000.0 - 10.0 * (i - 9) as f32
             };
-            f.update(Some(z));
+            f.update(Some(z), 0.0);
             if i > 14 {
                 assert!(
                     (f.depth_mm() - z).abs() < 10.0,
@@ -300,10 +370,10 @@ mod tests {
     /// Holds at 1 m with 2 mm of noise for `frames`, then feeds `z`; returns the filter.
     fn settled(cfg: DepthFilterConfig, frames: usize) -> DepthFilter {
         let mut normal = normals(0x2545_F491_4F6C_DD1D);
-        let mut f = DepthFilter::new(cfg, 1000.0);
+        let mut f = DepthFilter::new(cfg, 1000.0, 0.0);
         for _ in 0..frames {
             f.predict(1.0 / 30.0);
-            f.update(Some(1000.0 + 2.0 * normal()));
+            f.update(Some(1000.0 + 2.0 * normal()), 0.0);
         }
         f
     }
@@ -314,18 +384,18 @@ mod tests {
         // One frame 55 mm behind (the fingertip finder on a knuckle), then back.
         let mut f = settled(cfg, 40);
         f.predict(1.0 / 30.0);
-        f.update(Some(1055.0));
+        f.update(Some(1055.0), 0.0);
         assert!((f.depth_mm() - 1000.0).abs() < 5.0, "{}", f.depth_mm());
         f.predict(1.0 / 30.0);
-        f.update(Some(1000.0));
+        f.update(Some(1000.0), 0.0);
         assert!((f.depth_mm() - 1000.0).abs() < 5.0, "{}", f.depth_mm());
         // The hand really moved 60 mm and stays there: held one frame, then taken.
         let mut f = settled(cfg, 40);
         f.predict(1.0 / 30.0);
-        f.update(Some(940.0));
+        f.update(Some(940.0), 0.0);
         assert!(f.depth_mm() > 990.0, "{}", f.depth_mm());
         f.predict(1.0 / 30.0);
-        f.update(Some(941.0));
+        f.update(Some(941.0), 0.0);
         assert!((f.depth_mm() - 941.0).abs() < 3.0, "{}", f.depth_mm());
     }
 
@@ -337,7 +407,7 @@ mod tests {
         };
         let mut f = settled(cfg, 40);
         f.predict(1.0 / 30.0);
-        f.update(Some(1055.0));
+        f.update(Some(1055.0), 0.0);
         assert!(f.depth_mm() > 1020.0, "{}", f.depth_mm());
     }
 }

@@ -1,7 +1,11 @@
 //! Depth-step segmentation: hands are compact regions grown from the nearest points.
 //!
 //! 1. The body's depth is the lower median of the keyed samples (one pixel in 16).
-//! 2. Seeds are samples at least `seed_margin_mm` nearer than the body, taken nearest first.
+//! 2. Seeds are samples at least `seed_margin_mm` nearer than the body, and at least
+//!    `seed_noise_sigmas` σ of their own depth noise ([`crate::noise`]), taken nearest first.
+//!    A dark head at 2.6 m scatters by ±100 mm: its nearest sample stands out of the body
+//!    by its noise alone, and its region (bounded by the empty room and by dropout) looked
+//!    like a hand.
 //! 3. From a seed a region grows 4-connected while the depth changes by at most `step_mm`
 //!    between neighbours, stays within `band_mm` behind the seed, and within `extent_mm`
 //!    of it across the image plane (in 3D, mm).
@@ -82,6 +86,7 @@ use super::{lower_median_in, SegmentStats};
 use crate::geometry::{distance2, PixelRays};
 use crate::image::{neighbours4, DepthImage, Image};
 use crate::keying::KeyStats;
+use crate::noise::SeedNoise;
 use crate::reflectivity::Light;
 use crate::TrackerError;
 
@@ -215,6 +220,14 @@ fn attempts_for(max_hands: usize) -> usize {
 pub struct DepthStepConfig {
     /// How much nearer than the body a seed must be.
     pub seed_margin_mm: f32,
+    /// How many σ of its own depth noise a seed must also stand in front of the body,
+    /// σ being the raw depth's scatter at the seed's amplitude in this frame
+    /// ([`crate::noise`]); 0 turns the test off, as does a frame without amplitude. The
+    /// nearest sample of a large noisy surface is its noise's extreme: on a dark head
+    /// 2.6 m away the 3×3 median's nearest sample stands 80–140 mm in front of the body
+    /// (far-dark-skin); at 2.0 σ one still passed on one seed of three, at 2.2 none did,
+    /// and at 2.5 a far raised hand loses one more frame than at 2.2 (far-user-raise).
+    pub seed_noise_sigmas: f32,
     /// Largest depth change between neighbouring samples of one region.
     pub step_mm: f32,
     /// Depth a region may reach behind its seed.
@@ -264,6 +277,7 @@ impl Default for DepthStepConfig {
     fn default() -> Self {
         Self {
             seed_margin_mm: 40.0,
+            seed_noise_sigmas: 2.2,
             step_mm: 40.0,
             band_mm: 130.0,
             extent_mm: 180.0,
@@ -373,6 +387,7 @@ impl DepthStep {
         depth: &DepthImage,
         raw: &DepthImage,
         light: Option<Light<'_>>,
+        noise: Option<SeedNoise<'_>>,
         key: &KeyStats,
         rays: &PixelRays,
         max_hands: usize,
@@ -486,10 +501,15 @@ impl DepthStep {
                 break;
             };
             let seed_z = depth.data()[seed as usize];
+            let gap = body as f32 - seed_z as f32;
+            if noise.is_some_and(|n| gap < n.least_gap_mm(seed as usize)) {
+                // Within its own noise of the body: no hand starts here.
+                next += 1;
+                continue;
+            }
             let sp = rays.point_mm(seed as usize % w, seed as usize / w, seed_z as f32);
             let mut verdict =
                 self.grow(cfg, depth, raw, rays, seed, cfg.band_mm, cfg.max_cut, false);
-            let gap = body as f32 - seed_z as f32;
             if verdict == Verdict::TooBigOrCut && gap >= cfg.close_gap_mm {
                 // Close to the body: keep to the part well in front of it, and expect the
                 // band to cut much of the border (the hand goes on behind it).
