@@ -16,8 +16,9 @@
 //! amplitude image, or with no measured bin, has no noise figure: σ is 0 and every test
 //! that reads it is as without noise.
 //!
-//! On the simulated zcam at 2.6 m the figure is 20–30 mm on clothing and 50–100 mm on dark
-//! skin (albedo 0.22), near the σ the camera model predicts; on the real ADI frame in
+//! On far-dark-skin's head (the zcam at 2.6 m, skin albedo 0.22) the raw depth scatters by
+//! 57–66 mm at its middle (the camera model predicts 53–56 mm there) and up to 100 mm at
+//! its dim edges, where the phantom hands' seeds lay; on the real ADI frame in
 //! `realdata/` it falls from 15.7 mm at the 5th percentile of amplitude to 3.1 mm at the
 //! median and 1.0 mm at the 95th (`tests/realism.rs`).
 

@@ -16,8 +16,9 @@
 //!   frame's amplitude, [`crate::noise`]; `initial_noise_mm` when the frame has none, and
 //!   then only until 3 consecutive measurements exist): a median of a few second
 //!   differences is often far below the noise (at 2.6 m it made the filter follow a 47 mm
-//!   outlier into a false touch in `tall-user-far`), while the sensor's figure is the
-//!   steady estimate's within a factor of 2 (at 2.6 m and at 1.5 m, measured).
+//!   outlier into a false touch in `tall-user-far`), while the full window's estimate is
+//!   0.9–1.3 times the sensor's figure in the median (tall-user-far, far-hover,
+//!   far-user-raise, tap-grid).
 //! - process noise of a white acceleration `accel_sigma_mm_s2` (the hand's acceleration
 //!   along the optical axis).
 //! - an outlier gate: a measurement more than `outlier_gate_sd` standard deviations of its

@@ -225,8 +225,9 @@ pub struct DepthStepConfig {
     /// ([`crate::noise`]); 0 turns the test off, as does a frame without amplitude. The
     /// nearest sample of a large noisy surface is its noise's extreme: on a dark head
     /// 2.6 m away the 3×3 median's nearest sample stands 80–140 mm in front of the body
-    /// (far-dark-skin); at 2.0 σ one still passed on one seed of three, at 2.2 none did,
-    /// and at 2.5 a far raised hand loses one more frame than at 2.2 (far-user-raise).
+    /// (far-dark-skin); at 2.0 σ one still passed on one seed of three, at 2.2 none did.
+    /// A hand's own dim fingertip can be passed over too; the region then grows from the
+    /// hand's next nearest sample.
     pub seed_noise_sigmas: f32,
     /// Largest depth change between neighbouring samples of one region.
     pub step_mm: f32,
