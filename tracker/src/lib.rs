@@ -6,7 +6,8 @@
 //! serves every sensor.
 //!
 //! Stages, one module each, each with scratch it reuses:
-//! [`depth`] (decode to z mm) → [`keying`] (depth window, ROI) → [`median`] (3×3 / 5×5,
+//! [`depth`] (decode to z mm) → [`noise`] (the frame's depth noise by amplitude) →
+//! [`keying`] (depth window, ROI) → [`median`] (3×3 / 5×5,
 //! ignores missing samples) → [`segment`] (the paper's x-depth, or depth steps) →
 //! [`label`] (8-connected components) → [`reflectivity`] (wrapped surfaces out) →
 //! [`moments`] (centroid, area, orientation, fingertip, 3D) → per track

@@ -136,7 +136,8 @@ impl DepthNoise {
         MAX_DIFF_MM as f32
     }
 
-    /// Gives each unmeasured bin the σ of the nearest measured one (the dimmer on a tie).
+    /// Gives each unmeasured bin the σ of the nearest measured one (the dimmer on a tie);
+    /// one dimmer than every measured bin, the dimmest one's grown as 1/A.
     fn fill_unmeasured(&mut self) {
         let measured: [bool; BINS] = std::array::from_fn(|b| self.pairs[b] >= MIN_PAIRS);
         if !measured.iter().any(|&m| m) {
@@ -171,9 +172,7 @@ impl DepthNoise {
         }
         self.sigma[bin(a)]
     }
-}
 
-impl DepthNoise {
     /// σ of one raw sample at pixel `px` (rounded) of an image `width` wide with
     /// `amplitude`, mm (0: unknown, no amplitude, or outside the image).
     pub fn sigma_at(&self, amplitude: Option<&[u16]>, width: usize, px: [f32; 2]) -> f32 {
