@@ -5,7 +5,9 @@
 //! a table). A missing table on the way is created, and so is the last key, except under
 //! `*` (where an element without the key is left alone: not every gesture has a
 //! `duration_s`) and when scaling (there is nothing to scale). An integer in the base stays
-//! an integer (rounded).
+//! an integer (rounded), a float stays a float; a created key is an integer when the value
+//! is a whole number (an integer setting such as `room.clutter` refuses `2.0`, while a float
+//! setting takes `2`), else a float.
 
 use super::spec::Value;
 
@@ -97,8 +99,14 @@ fn set_in_value(
     }
 }
 
+/// Whole numbers up to 2⁵³, which an `f64` holds exactly.
+const MAX_WHOLE: f64 = 9_007_199_254_740_992.0;
+
 fn fresh(v: &Value) -> toml::Value {
     match v {
+        Value::Number(x) if x.fract() == 0.0 && x.abs() <= MAX_WHOLE => {
+            toml::Value::Integer(*x as i64)
+        }
         Value::Number(x) => toml::Value::Float(*x),
         Value::Text(t) => toml::Value::String(t.clone()),
     }
@@ -118,6 +126,7 @@ fn leaf(old: &mut toml::Value, v: &Value, scale: bool, key: &str) -> Result<(), 
         (toml::Value::Integer(_), Value::Number(x), false) => {
             toml::Value::Integer(x.round() as i64)
         }
+        (toml::Value::Float(_), Value::Number(x), false) => toml::Value::Float(*x),
         (toml::Value::Table(_) | toml::Value::Array(_), _, false) => {
             return Err(format!(
                 "{key}: names a table or an array ({old}); expected a path to a value"
@@ -149,8 +158,29 @@ mod tests {
             Ok(1)
         );
         let p = &t["people"][0];
-        assert_eq!(p["position_m"][1].as_float(), Some(2.0));
+        assert_eq!(
+            p["position_m"][1].as_float(),
+            Some(2.0),
+            "a float stays one"
+        );
         assert_eq!(p["body"]["height_m"].as_float(), Some(1.6));
+    }
+
+    #[test]
+    fn a_created_key_is_an_integer_when_the_value_is_whole() {
+        let mut t = table("[room]\nwall_distance_m = 3.0\n");
+        assert_eq!(
+            set(&mut t, "room.clutter", &Value::Number(4.0), false),
+            Ok(1)
+        );
+        assert_eq!(t["room"]["clutter"].as_integer(), Some(4));
+        assert_eq!(
+            set(&mut t, "touch.touch_m", &Value::Number(0.95), false),
+            Ok(1)
+        );
+        assert_eq!(t["touch"]["touch_m"].as_float(), Some(0.95));
+        assert_eq!(set(&mut t, "x", &Value::Number(1e300), false), Ok(1));
+        assert_eq!(t["x"].as_float(), Some(1e300), "too large for an integer");
     }
 
     #[test]
