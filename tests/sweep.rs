@@ -373,7 +373,7 @@ print("pyarrow", len(t), "rows", len(t[0]), "columns")
 fn bad_sweep_files_are_refused_naming_the_file_the_key_and_the_value() {
     let tmp = tempfile::tempdir().expect("tmp");
     sweep_dir(tmp.path());
-    let cases: [(&str, &[&str]); 7] = [
+    let cases: [(&str, &[&str]); 9] = [
         ("runs = 0\n", &["runs", "0", "expected 1 to"]),
         (
             "runs = 2\n[[param]]\nkey = \"people.0.position_m.1\"\nuniform = [2.0, 1.0]\n",
@@ -398,6 +398,14 @@ fn bad_sweep_files_are_refused_naming_the_file_the_key_and_the_value() {
         (
             "runs = 2\n[[param]]\nkey = \"people.*.gestures.*.duration_s\"\nchoice = [\"fast\"]\nscale = true\n",
             &["scale = true with values that are not numbers"],
+        ),
+        (
+            "runs = 2\n[[param]]\nkey = []\nuniform = [1.0, 2.0]\n",
+            &["[[param]] 1", "key = []", "expected a dotted path"],
+        ),
+        (
+            "runs = 2\n[[param]]\nkey = [\"duration_s\", \"duration_s\"]\nuniform = [1.0, 2.0]\n",
+            &["[[param]] 1", "\"duration_s\" twice"],
         ),
     ];
     for (i, (text, want)) in cases.iter().enumerate() {
@@ -424,5 +432,41 @@ fn bad_sweep_files_are_refused_naming_the_file_the_key_and_the_value() {
             assert!(err.contains(w), "case {i}: {w:?} not in {err}");
         }
         assert!(!out.exists(), "case {i}: nothing written");
+    }
+}
+
+/// A parameter with several keys sets one draw at each: the whole script stretched in time
+/// keeps every gesture's start and duration in proportion.
+#[test]
+fn one_draw_is_set_at_every_key_of_a_list() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    sweep_dir(tmp.path());
+    let path = tmp.path().join("stretch.toml");
+    std::fs::write(
+        &path,
+        "base = \"base.toml\"\nruns = 3\n[[param]]\nkey = [\"duration_s\", \
+         \"people.*.gestures.*.start_s\", \"people.*.gestures.*.duration_s\"]\n\
+         name = \"time_scale\"\nuniform = [0.8, 1.25]\nscale = true\n",
+    )
+    .expect("write");
+    let sweep = vts::sweep::spec::Sweep::load(&path).expect("load");
+    let base = vts::scenario::Scenario::parse(
+        &std::fs::read_to_string(tmp.path().join("base.toml")).expect("base"),
+        "base",
+    )
+    .expect("base parses");
+    for k in 0..3 {
+        let (values, sc) = sweep.draw(k).expect("draw");
+        let vts::sweep::spec::Value::Number(f) = values[0] else {
+            panic!("a number")
+        };
+        assert!((sc.duration_s - base.duration_s * f as f32).abs() < 1e-4);
+        for (g, g0) in sc.people[0].gestures.iter().zip(&base.people[0].gestures) {
+            assert!(
+                (g.start_s() - g0.start_s() * f as f32).abs() < 1e-4,
+                "run {k}"
+            );
+            assert!((g.end_s() - g0.end_s() * f as f32).abs() < 1e-3, "run {k}");
+        }
     }
 }

@@ -36,6 +36,14 @@ pub enum Side {
 impl Side {
     /// Both sides, left first.
     pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
+    /// `left` or `right`, as a scenario writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+
     /// 0 for left, 1 for right.
     pub fn index(self) -> usize {
         match self {

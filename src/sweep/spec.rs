@@ -21,6 +21,12 @@
 //! uniform = [0.6, 1.4]
 //! scale = true
 //!
+//! [[param]]                        # one draw set at several keys: the script's time stretched
+//! key = ["duration_s", "people.*.gestures.*.start_s", "people.*.gestures.*.duration_s"]
+//! name = "time_scale"
+//! uniform = [0.8, 1.25]
+//! scale = true
+//!
 //! [[param]]
 //! key = "sensor.profile"
 //! choice = ["zcam", "kinect-v2"]
@@ -87,8 +93,10 @@ pub enum Distribution {
 /// One swept parameter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Param {
-    /// The dotted path into the scenario (`*` for every element).
-    pub key: String,
+    /// The dotted paths into the scenario (`*` for every element) the value is set at: one,
+    /// or several that take the same draw (a time scale on the gestures' durations and
+    /// start times, and on the scenario's own `duration_s`).
+    pub keys: Vec<String>,
     /// The column it is reported under.
     pub name: String,
     /// How its values are drawn.
@@ -149,7 +157,7 @@ struct SweepFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ParamFile {
-    key: String,
+    key: KeyFile,
     name: Option<String>,
     uniform: Option<[f64; 2]>,
     normal: Option<NormalFile>,
@@ -157,6 +165,32 @@ struct ParamFile {
     grid: Option<Vec<toml::Value>>,
     #[serde(default)]
     scale: bool,
+}
+
+/// `key = "a.b"` or `key = ["a.b", "c.d"]`.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum KeyFile {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl KeyFile {
+    fn into_vec(self) -> Vec<String> {
+        match self {
+            KeyFile::One(k) => vec![k],
+            KeyFile::Many(ks) => ks,
+        }
+    }
+}
+
+impl std::fmt::Debug for KeyFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            KeyFile::One(k) => write!(f, "{k:?}"),
+            KeyFile::Many(ks) => write!(f, "{ks:?}"),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -220,8 +254,9 @@ impl Sweep {
             ));
         }
         let base_scenario = Scenario::parse(&base_text, &base_origin)?;
-        let base: toml::Table = toml::from_str(&base_text)
+        let mut base: toml::Table = toml::from_str(&base_text)
             .map_err(|e| crate::located::toml_error(&base_text, &base_origin, "", &e))?;
+        write_default_durations(&mut base, &base_scenario);
         let mut params = Vec::with_capacity(file.param.len());
         for (i, p) in file.param.into_iter().enumerate() {
             let at = format!("[[param]] {} (key = {:?})", i + 1, p.key);
@@ -278,15 +313,21 @@ impl Sweep {
             };
             values.push(v);
         }
-        if !self.params.iter().any(|p| p.key == "seed") {
+        if !self
+            .params
+            .iter()
+            .any(|p| p.keys.iter().any(|k| k == "seed"))
+        {
             table.insert("seed".into(), toml::Value::Integer(noise_seed as i64));
         }
         for (p, v) in self.params.iter().zip(&values) {
             let at = || format!("run {k}, [[param]] {:?}", p.name);
-            let set = super::path::set(&mut table, &p.key, v, p.scale)
-                .map_err(|m| self.error(at(), m))?;
-            if set == 0 {
-                return Err(self.error(at(), format!("the key {:?} matches nothing", p.key)));
+            for key in &p.keys {
+                let set = super::path::set(&mut table, key, v, p.scale)
+                    .map_err(|m| self.error(at(), m))?;
+                if set == 0 {
+                    return Err(self.error(at(), format!("the key {key:?} matches nothing")));
+                }
             }
         }
         let text =
@@ -376,11 +417,45 @@ fn value_of(v: &toml::Value) -> Result<Value, String> {
     }
 }
 
+/// Writes into the base's gesture tables the `duration_s` each takes by default, so that a
+/// parameter on `people.*.gestures.*.duration_s` scales every gesture's, not only those the
+/// file spells out (the default scenario's taps give none).
+fn write_default_durations(base: &mut toml::Table, parsed: &Scenario) {
+    let Some(toml::Value::Array(people)) = base.get_mut("people") else {
+        return;
+    };
+    for (person, spec) in people.iter_mut().zip(&parsed.people) {
+        let Some(toml::Value::Array(gestures)) = person.get_mut("gestures") else {
+            continue;
+        };
+        for (g, parsed) in gestures.iter_mut().zip(&spec.gestures) {
+            if let (toml::Value::Table(t), Some(d)) = (g, parsed.duration_s()) {
+                t.entry("duration_s")
+                    .or_insert(toml::Value::Float(d as f64));
+            }
+        }
+    }
+}
+
 fn param_of(p: ParamFile) -> Result<Param, String> {
-    if p.key.is_empty() || p.key.split('.').any(str::is_empty) {
-        return Err(
-            "an empty key or key part; expected a dotted path like people.0.position_m.1".into(),
-        );
+    let keys = p.key.into_vec();
+    if keys.is_empty() {
+        return Err("key = []; expected a dotted path or a list of them".into());
+    }
+    if let Some(k) = keys
+        .iter()
+        .find(|k| k.is_empty() || k.split('.').any(str::is_empty))
+    {
+        return Err(format!(
+            "the key {k:?} has an empty part; expected a dotted path like people.0.position_m.1"
+        ));
+    }
+    if let Some(k) = keys
+        .iter()
+        .enumerate()
+        .find(|(i, k)| keys[..*i].contains(k))
+    {
+        return Err(format!("the key {:?} twice; expected each once", k.1));
     }
     let given = [
         p.uniform.is_some(),
@@ -437,8 +512,8 @@ fn param_of(p: ParamFile) -> Result<Param, String> {
         }
     };
     let param = Param {
-        name: p.name.unwrap_or_else(|| p.key.clone()),
-        key: p.key,
+        name: p.name.unwrap_or_else(|| keys[0].clone()),
+        keys,
         dist,
         scale: p.scale,
     };

@@ -244,6 +244,50 @@ impl Gesture {
         }
     }
 
+    /// The gesture's `kind`, as a scenario writes it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Gesture::Tap { .. } => "tap",
+            Gesture::Swipe { .. } => "swipe",
+            Gesture::Circle { .. } => "circle",
+            Gesture::Hold { .. } => "hold",
+            Gesture::Hover { .. } => "hover",
+            Gesture::Flick { .. } => "flick",
+            Gesture::Push { .. } => "push",
+            Gesture::Shape { .. } => "shape",
+            Gesture::Rest { .. } => "rest",
+            Gesture::Wave { .. } => "wave",
+            Gesture::Reach { .. } => "reach",
+            Gesture::OpenPalm { .. } => "open_palm",
+        }
+    }
+
+    /// Its `duration_s`, as given or by default (`None`: a flick, timed by its speed).
+    pub fn duration_s(&self) -> Option<f32> {
+        match self {
+            Gesture::Tap { duration_s, .. }
+            | Gesture::Swipe { duration_s, .. }
+            | Gesture::Circle { duration_s, .. }
+            | Gesture::Hold { duration_s, .. }
+            | Gesture::Hover { duration_s, .. }
+            | Gesture::Push { duration_s, .. }
+            | Gesture::Shape { duration_s, .. }
+            | Gesture::Rest { duration_s, .. }
+            | Gesture::Wave { duration_s, .. }
+            | Gesture::Reach { duration_s, .. }
+            | Gesture::OpenPalm { duration_s, .. } => Some(*duration_s),
+            Gesture::Flick { .. } => None,
+        }
+    }
+
+    /// When the gesture ends, s: its last key's time (its start plus its duration; a flick's
+    /// from its length and speed).
+    pub fn end_s(&self) -> f32 {
+        let mut alone = HandTrack::default();
+        self.add_to(&mut alone);
+        alone.keys().last().map_or(self.start_s(), |k| k.t)
+    }
+
     /// The points the gesture names (targets, ends, centre), camera frame, m.
     pub fn points(&self) -> Vec<[f32; 3]> {
         match self {

@@ -253,13 +253,39 @@ pub const SAME_TIME_S: f32 = 1e-4;
 
 /// Builds one track per hand (left, right) from gestures, in start order (as written: the
 /// person building them holds the moves to a person's speed, [`HandTrack::limit_speed`]).
+///
+/// A hand's gestures may follow each other without a gap but not overlap: a gesture that
+/// starts before the hand's previous one has ended is refused (their keys would interleave,
+/// the hand jumping between the two: scaling a tap grid's durations by 1.1 moved its
+/// touches 30 mm).
 pub fn tracks_from_gestures(gestures: &[Gesture]) -> Result<[HandTrack; 2], SimError> {
     let mut order: Vec<&Gesture> = gestures.iter().collect();
     order.sort_by(|a, b| a.start_s().total_cmp(&b.start_s()));
     let mut tracks = [HandTrack::default(), HandTrack::default()];
+    let mut last: [Option<(&Gesture, f32)>; 2] = [None, None];
     for g in order {
         g.validate()?;
-        g.add_to(&mut tracks[g.hand().index()]);
+        let hand = g.hand().index();
+        if let Some((prev, end)) = last[hand].filter(|&(_, end)| g.start_s() < end - SAME_TIME_S) {
+            return Err(SimError::invalid(
+                "people.gestures.start_s",
+                format!(
+                    "{} (a {} of the {} hand)",
+                    g.start_s(),
+                    g.kind(),
+                    g.hand().name()
+                ),
+                format!(
+                    "at least {end:.3} s: the {} hand's {} starting at {} s ends then; one \
+                     hand's gestures may not overlap",
+                    prev.hand().name(),
+                    prev.kind(),
+                    prev.start_s()
+                ),
+            ));
+        }
+        last[hand] = Some((g, g.end_s()));
+        g.add_to(&mut tracks[hand]);
     }
     Ok(tracks)
 }
@@ -267,6 +293,70 @@ pub fn tracks_from_gestures(gestures: &[Gesture]) -> Result<[HandTrack; 2], SimE
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_gesture_that_starts_before_the_same_hands_last_one_ends_is_refused() {
+        let tap = |hand, start_s| Gesture::Tap {
+            hand,
+            at: [0.0, 0.0, 1.0],
+            start_s,
+            duration_s: 0.6,
+            hover_m: 0.06,
+            push_m: 0.025,
+        };
+        // Abutting (0.3 + 0.6 = 0.9), and the other hand overlapping: both fine.
+        let ok = [
+            tap(Side::Right, 0.3),
+            tap(Side::Right, 0.9),
+            tap(Side::Left, 0.5),
+        ];
+        assert!(tracks_from_gestures(&ok).is_ok());
+        let e = tracks_from_gestures(&[tap(Side::Right, 0.3), tap(Side::Right, 0.85)])
+            .expect_err("overlap");
+        let text = e.to_string();
+        for part in ["start_s", "0.85", "right", "0.900", "0.3 s", "overlap"] {
+            assert!(text.contains(part), "{part:?} in {text}");
+        }
+        let flick = Gesture::Flick {
+            hand: Side::Left,
+            from: [0.0, 0.0, 1.0],
+            to: [0.5, 0.0, 1.0],
+            start_s: 1.0,
+            speed_mps: 2.5,
+        };
+        assert!((flick.end_s() - 1.2).abs() < 1e-3, "0.5 m at 2.5 m/s");
+        assert!(tracks_from_gestures(&[flick, tap(Side::Left, 1.1)]).is_err());
+    }
+
+    /// `kind()` names each gesture as a scenario writes it (its serde tag).
+    #[test]
+    fn each_gesture_kind_is_named_as_written() {
+        let at = r#""at": [0.0, 0.0, 1.0], "duration_s": 0.5"#;
+        let ends = r#""from": [0.0, 0.0, 1.0], "to": [0.2, 0.0, 1.0]"#;
+        let fields = [
+            ("tap", at.to_string()),
+            ("swipe", format!(r#"{ends}, "duration_s": 0.5"#)),
+            (
+                "circle",
+                r#""center": [0.0, 0.0, 1.0], "radius_m": 0.1, "duration_s": 1.0"#.into(),
+            ),
+            ("hold", at.into()),
+            ("hover", at.into()),
+            ("flick", ends.into()),
+            ("push", at.into()),
+            ("shape", r#""shape": "fist""#.into()),
+            ("rest", r#""duration_s": 0.5"#.into()),
+            ("wave", at.into()),
+            ("reach", at.into()),
+            ("open_palm", at.into()),
+        ];
+        for (kind, rest) in fields {
+            let json = format!(r#"{{"kind": "{kind}", "hand": "left", "start_s": 0.0, {rest}}}"#);
+            let g: Gesture = serde_json::from_str(&json).expect(&json);
+            assert_eq!(g.kind(), kind);
+            assert_eq!(g.duration_s().is_none(), kind == "flick", "{kind}");
+        }
+    }
 
     #[test]
     fn easing_is_monotone_and_pinned_at_the_ends() {
