@@ -688,6 +688,7 @@ mod tests {
             (&format!("{BASE}[[people]]\nposition_m = [0.0, 0.1]\n"), &["bad.toml:8:1", "person 1", "z > 0.2"]),
             (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.4]\n[[people.gestures]]\nkind = \"tap\"\nhand = \"right\"\nat = [0.0, 0.0, 0.9]\nstart_s = -1.0\n"), &["bad.toml:10:1", "start_s", ">= 0"]),
             (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.4]\n[[people.gestures]]\nkind = \"tap\"\nhand = \"right\"\nat = [0.9, 0.0, 0.6]\nstart_s = 0.5\n"), &["bad.toml:10:1", "right hand's target", "reach"]),
+            (&format!("{BASE}[[people]]\nposition_m = [0.0, 1.4]\n[[people.gestures]]\nkind = \"tap\"\nhand = \"right\"\nat = [0.0, 0.0, 0.9]\nstart_s = 0.5\n[[people.gestures]]\nkind = \"swipe\"\nhand = \"right\"\nfrom = [0.0, 0.0, 1.0]\nto = [0.1, 0.0, 1.0]\nstart_s = 0.9\nduration_s = 0.5\n"), &["bad.toml:", "start_s = 0.9", "a swipe of the right hand", "at least 1.300 s", "tap starting at 0.5 s", "may not overlap"]),
             (&format!("{BASE}[room]\ncamera_height_m = 7.0\n"), &["bad.toml:", "camera_height_m"]),
             (&format!("{BASE}[tracker.key]\nnear_mm = 5000.0\n"), &["bad.toml:9:1", "near 5000 mm", "near_mm < far_mm"]),
             (&BASE.replace("hover_m = 1.0\ntouch_m = 0.9\n", "[[touch.planes]]\nnormal = [0.0, 0.0, 1.0]\noffset_m = 1.0\n"), &["bad.toml:", "1 touch planes", "two"]),

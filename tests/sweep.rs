@@ -470,3 +470,64 @@ fn one_draw_is_set_at_every_key_of_a_list() {
         }
     }
 }
+
+/// `--print-run K` writes run K's scenario: `vts run` on it measures what the sweep measured
+/// for that run.
+#[test]
+fn a_printed_run_runs_as_the_sweep_ran_it() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let sweep = sweep_dir(tmp.path());
+    let s = sweep.to_str().expect("utf-8");
+    let whole = tmp.path().join("whole");
+    ok(&vts(
+        &[
+            "sweep",
+            s,
+            "--out",
+            whole.to_str().expect("utf-8"),
+            "--quiet",
+        ],
+        &[],
+    ));
+    let csv = std::fs::read_to_string(whole.join("runs.csv")).expect("csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h.trim_matches('"') == name)
+            .unwrap_or_else(|| panic!("{name} in {header:?}"))
+    };
+    let row: Vec<&str> = lines.nth(3).expect("run 3").split(',').collect();
+    let printed = vts(&["sweep", s, "--print-run", "3"], &[]);
+    ok(&printed);
+    let file = tmp.path().join("run3.toml");
+    std::fs::write(&file, &printed.stdout).expect("write");
+    assert!(String::from_utf8_lossy(&printed.stdout).starts_with("# Run 3 of the sweep small"));
+    let out = tmp.path().join("run3");
+    let o = vts(
+        &[
+            "run",
+            file.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--quiet",
+        ],
+        &[],
+    );
+    assert!(out.join("metrics.json").is_file(), "{o:?}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).expect("read"))
+            .expect("json");
+    for name in ["recall", "precision", "truth_hands", "motp_mm"] {
+        let swept: f64 = row[col(name)].trim_matches('"').parse().expect(name);
+        let run = m["metrics"][name].as_f64().expect(name);
+        assert!(
+            (swept - run).abs() < 1e-9,
+            "{name}: swept {swept}, run {run}"
+        );
+    }
+    let past = vts(&["sweep", s, "--print-run", "6"], &[]);
+    assert!(!past.status.success());
+    assert!(String::from_utf8_lossy(&past.stderr).contains("the sweep has 6 runs"));
+}

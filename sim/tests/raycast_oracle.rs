@@ -218,6 +218,15 @@ proptest! {
 #[test]
 fn hand_shapes_and_a_second_person_render_as_parry_says() {
     let mut spec = scene_spec(0.1, 1.3, 10.0, [0.25, -0.1, 0.95], [-0.1, 0.0, 0.9], 1.7);
+    // The hold and the tap end where the push and the fist begin (one hand's gestures may
+    // not overlap).
+    for g in &mut spec.people[0].gestures {
+        match g {
+            Gesture::Hold { duration_s, .. } => *duration_s = 0.2,
+            Gesture::Tap { duration_s, .. } => *duration_s = 0.3,
+            _ => {}
+        }
+    }
     spec.people[0].gestures.push(Gesture::Push {
         hand: Side::Left,
         at: [0.2, -0.15, 0.9],

@@ -33,6 +33,10 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Print run `K`'s scenario (a scenario file: `vts run` on it runs what the sweep ran)
+    /// and run nothing, to look into a run that missed a goal (`runs.csv`'s `run` column).
+    #[arg(long, value_name = "K")]
+    pub print_run: Option<u64>,
 }
 
 /// `vts sweep merge`.
@@ -66,6 +70,10 @@ pub fn sweep(a: SweepArgs) -> anyhow::Result<bool> {
         anyhow::bail!("vts sweep needs a sweep file (or `vts sweep merge PART... --out DIR`)");
     };
     let sw = Sweep::load(&path)?;
+    if let Some(k) = a.print_run {
+        print!("{}", sw.run_file(k)?);
+        return Ok(true);
+    }
     let shard = Shard::resolve(a.shard, a.shards, &env)?;
     let writing = super::writing(a.force)?;
     let runs = shard.map_or(sw.runs, |s| s.runs(sw.runs).count() as u64);

@@ -294,6 +294,42 @@ impl Sweep {
 
     /// Run `k`'s parameter values (in the order of [`Sweep::params`]) and its scenario.
     pub fn draw(&self, k: u64) -> Result<(Vec<Value>, Scenario), HarnessError> {
+        let (values, text) = self.drawn_text(k)?;
+        let origin = format!("{} run {k}", self.path.display());
+        let sc = Scenario::parse(&text, &origin).map_err(|e| {
+            self.error(
+                format!("run {k} ({})", describe(&self.params, &values)),
+                format!("the drawn scenario is refused: {e}"),
+            )
+        })?;
+        Ok((values, sc))
+    }
+
+    /// Run `k`'s scenario as a scenario file, headed by a comment naming the sweep, the run
+    /// and its values: `vts run` on it runs what the sweep ran (with the same `--config`).
+    pub fn run_file(&self, k: u64) -> Result<String, HarnessError> {
+        if k >= self.runs {
+            return Err(self.error(
+                format!("run {k}"),
+                format!(
+                    "the sweep has {} runs; expected 0 to {}",
+                    self.runs,
+                    self.runs - 1
+                ),
+            ));
+        }
+        self.draw(k)?;
+        let (values, text) = self.drawn_text(k)?;
+        Ok(format!(
+            "# Run {k} of the sweep {} ({}): {}\n{text}",
+            self.name,
+            self.path.display(),
+            describe(&self.params, &values)
+        ))
+    }
+
+    /// Run `k`'s parameter values and its scenario's TOML text, before it is checked.
+    fn drawn_text(&self, k: u64) -> Result<(Vec<Value>, String), HarnessError> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         rng.set_stream(k);
         let noise_seed = rng.random::<u64>() >> 11;
@@ -332,14 +368,7 @@ impl Sweep {
         }
         let text =
             toml::to_string(&table).map_err(|e| self.error(format!("run {k}"), e.to_string()))?;
-        let origin = format!("{} run {k}", self.path.display());
-        let sc = Scenario::parse(&text, &origin).map_err(|e| {
-            self.error(
-                format!("run {k} ({})", describe(&self.params, &values)),
-                format!("the drawn scenario is refused: {e}"),
-            )
-        })?;
-        Ok((values, sc))
+        Ok((values, text))
     }
 
     /// Draws and validates every run's scenario of `runs`, so a distribution that reaches

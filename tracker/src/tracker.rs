@@ -422,10 +422,14 @@ fn hand_step(
     let measured = tr.matched.map(|mi| Measured::from(&blobs[mi]));
     if measured.is_some() {
         let t = sink.time_s;
-        match tr
-            .touch
-            .step(&cfg.touch, t, (tip_mm, sd_mm), px, pointer_mm)
-        {
+        // A frame whose depth the filter held as an outlier is no evidence of a crossing.
+        let step = if tr.depth.holding() {
+            TouchStep::Move(tr.touch.state())
+        } else {
+            tr.touch
+                .step(&cfg.touch, t, (tip_mm, sd_mm), px, pointer_mm)
+        };
+        match step {
             TouchStep::Down { px, mm } => {
                 sink.push(EventKind::TouchDown, tr.who(), px, screen.map(mm));
             }

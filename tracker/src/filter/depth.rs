@@ -234,6 +234,15 @@ impl DepthFilter {
         sigma.max(self.cfg.min_noise_mm)
     }
 
+    /// Whether the last update held its measurement as a suspected outlier: the filtered
+    /// depth is then the prediction alone, from a speed that the frame before may have
+    /// corrupted (a fingertip 46 mm too near, just inside the gate, gave a 1 m user's filter
+    /// a speed of −1 m/s; the true depth of the next frame was held, and the prediction
+    /// crossed the touch plane). The touch test decides nothing on such a frame.
+    pub fn holding(&self) -> bool {
+        self.held.is_some()
+    }
+
     /// The filtered depth, mm.
     pub fn depth_mm(&self) -> f32 {
         self.x[0]
@@ -387,9 +396,14 @@ mod tests {
         f.predict(1.0 / 30.0);
         f.update(Some(1055.0), 0.0);
         assert!((f.depth_mm() - 1000.0).abs() < 5.0, "{}", f.depth_mm());
+        assert!(
+            f.holding(),
+            "the outlier is held: the touch test decides nothing"
+        );
         f.predict(1.0 / 30.0);
         f.update(Some(1000.0), 0.0);
         assert!((f.depth_mm() - 1000.0).abs() < 5.0, "{}", f.depth_mm());
+        assert!(!f.holding());
         // The hand really moved 60 mm and stays there: held one frame, then taken.
         let mut f = settled(cfg, 40);
         f.predict(1.0 / 30.0);
