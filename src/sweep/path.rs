@@ -5,10 +5,10 @@
 //! a table). A missing table on the way is created, and so is the last key, except under
 //! `*` (where an element without the key is left alone: a flick has no `duration_s`; every
 //! other gesture's default duration is written into the sweep's base first) and when
-//! scaling (there is nothing to scale). An integer in the base stays
-//! an integer (rounded), a float stays a float; a created key is an integer when the value
-//! is a whole number (an integer setting such as `room.clutter` refuses `2.0`, while a float
-//! setting takes `2`), else a float.
+//! scaling (there is nothing to scale). An integer in the base stays an integer (rounded),
+//! a float stays a float; a created key is an integer when the value is a whole number (an
+//! integer setting such as `room.clutter` refuses `2.0`, while a float setting takes `2`),
+//! else a float.
 
 use super::spec::Value;
 

@@ -295,14 +295,19 @@ impl Sweep {
     /// Run `k`'s parameter values (in the order of [`Sweep::params`]) and its scenario.
     pub fn draw(&self, k: u64) -> Result<(Vec<Value>, Scenario), HarnessError> {
         let (values, text) = self.drawn_text(k)?;
+        let sc = self.parse_drawn(k, &values, &text)?;
+        Ok((values, sc))
+    }
+
+    /// Run `k`'s drawn scenario `text` (its `values`), checked as any scenario file is.
+    fn parse_drawn(&self, k: u64, values: &[Value], text: &str) -> Result<Scenario, HarnessError> {
         let origin = format!("{} run {k}", self.path.display());
-        let sc = Scenario::parse(&text, &origin).map_err(|e| {
+        Scenario::parse(text, &origin).map_err(|e| {
             self.error(
-                format!("run {k} ({})", describe(&self.params, &values)),
+                format!("run {k} ({})", describe(&self.params, values)),
                 format!("the drawn scenario is refused: {e}"),
             )
-        })?;
-        Ok((values, sc))
+        })
     }
 
     /// Run `k`'s scenario as a scenario file, headed by a comment naming the sweep, the run
@@ -318,8 +323,8 @@ impl Sweep {
                 ),
             ));
         }
-        self.draw(k)?;
         let (values, text) = self.drawn_text(k)?;
+        self.parse_drawn(k, &values, &text)?;
         Ok(format!(
             "# Run {k} of the sweep {} ({}): {}\n{text}",
             self.name,
@@ -459,8 +464,9 @@ fn write_default_durations(base: &mut toml::Table, parsed: &Scenario) {
         };
         for (g, parsed) in gestures.iter_mut().zip(&spec.gestures) {
             if let (toml::Value::Table(t), Some(d)) = (g, parsed.duration_s()) {
-                t.entry("duration_s")
-                    .or_insert(toml::Value::Float(d as f64));
+                // As the file would spell it (0.8, not 0.800000011920929).
+                let d = d.to_string().parse().unwrap_or(d as f64);
+                t.entry("duration_s").or_insert(toml::Value::Float(d));
             }
         }
     }

@@ -7,7 +7,10 @@
 //! depth, 60 mm behind the plane, lay outside the gate around that speed's prediction and
 //! was held, and the prediction alone crossed the plane: a touch the user never made. So
 //! were 21 of the 30 runs of the sweep's 1,000 with a false touch; with the rule, 9 are
-//! left. The drawn frames here replay that tap's measured depths.
+//! left. The drawn frames here replay that tap's measured depths; without the sensor's
+//! per-frame noise figure and the run's earlier frames the filter holds the outlier itself
+//! here, so these tests guard the outcome (one touch for one tap, a push not delayed), and
+//! the filter's own test holds `DepthFilter::holding` to what the rule reads.
 
 mod common;
 
