@@ -66,6 +66,11 @@ fn fill_box(v: &mut [u16], (x0, y0): (u32, u32), (w, h): (u32, u32), z: u16) {
 
 /// The samples of [`person`].
 fn person_samples(x0: f32, arm: Arm, background: u16) -> Vec<u16> {
+    person_samples_from(x0, 15.0, arm, background)
+}
+
+/// [`person_samples`] with the head's top at row `top` (negative: cut by the image's top).
+fn person_samples_from(x0: f32, top: f32, arm: Arm, background: u16) -> Vec<u16> {
     let mut v = vec![background; (W * H) as usize];
     // The arm's depth at column x: the body's, or rising toward the hand when reaching back.
     let reach_from = x0 + px(380.0);
@@ -82,7 +87,6 @@ fn person_samples(x0: f32, arm: Arm, background: u16) -> Vec<u16> {
             }
         }
     };
-    let top = 15.0;
     let (head, neck, torso_w, torso_h) = (px(170.0), px(60.0), px(380.0), px(600.0));
     let cx = x0 + torso_w / 2.0;
     // Head as a disc of 170 mm drawn row by row.
@@ -198,6 +202,24 @@ fn an_open_hand_on_a_thin_wrist_is_found_when_nothing_is_measured_around_it() {
         c[0] > palm_x as f32 - px(60.0) && c[0] < palm_x as f32 + px(200.0),
         "centroid {c:?}, palm from x = {palm_x}"
     );
+}
+
+#[test]
+fn a_face_cut_by_the_images_top_does_not_hide_the_hand_held_out() {
+    // The head's top out of the image and the face 50 mm in front of the body (the neck
+    // 25 mm): the face is the nearest thing, grown from there it reaches the image's edge,
+    // and the rest of its surface within a band (the whole person, arm and hand) is passed
+    // over by the nearest seeds. The hand at the arm's end is still an extremity.
+    let (x0, top) = (60.0, -px(60.0));
+    let mut v = person_samples_from(x0, top, Arm::Out, 3500);
+    let neck_end = (top + px(170.0) + px(60.0)) as usize;
+    for (i, z) in v.iter_mut().enumerate().take(neck_end * W as usize) {
+        if *z == Z as u16 {
+            let in_face = ((i / W as usize) as f32) < top + px(170.0);
+            *z = if in_face { 1950 } else { 1975 };
+        }
+    }
+    assert_one_hand_at_the_arms_end(&hands(&frame(v)), x0);
 }
 
 #[test]

@@ -22,11 +22,13 @@
 //!    (`DISTAL_MM`) from its seed, and goes on (cut edges and contacts) only on one side
 //!    of it, is a second hand lying against the first one's forearm (crossing arms): its
 //!    contacts count as cut, and it is judged as any other. A region rejected at the
-//!    image's edge has its whole surface within the band passed over (its other seeds
-//!    would grow more of the same). A region too large or too cut is tried once more
-//!    from the same seed with a band reaching 70 % of the way to the body, at most the
-//!    full band (a hand held close to the body shows a shallower step), when the seed is
-//!    at least `close_gap_mm` in front of the body (nearer, it is the torso's own front).
+//!    image's edge has its whole surface within the band passed over by these seeds (its
+//!    other seeds would grow more of the same); an extremity on it is still tried (a face
+//!    cut by the image's top is one surface with a hand held out sideways). A region too
+//!    large or too cut is tried once more from the same seed with a band reaching 70 % of
+//!    the way to the body, at most the full band (a hand held close to the body shows a
+//!    shallower step), when the seed is at least `close_gap_mm` in front of the body
+//!    (nearer, it is the torso's own front).
 //!
 //! A region behind a kept hand by more than half a band and within an arm's length of it
 //! is that hand's forearm or elbow when the forearm's surface joins the two
@@ -186,6 +188,11 @@ const FINGER_MM: f32 = 100.0;
 /// attempt, so a noisy frame may hold many; a warm tracker never allocates for them.
 const MAX_SMALL_FRAGMENTS: usize = 32;
 
+/// Most surfaces passed over for the image's edge remembered a frame, so a warm tracker
+/// never allocates for them; an extremity on a surface passed over beyond these is not
+/// tried, as one on a region grown is not.
+const MAX_PASSED_OVER: usize = 32;
+
 /// Adds `d` (image plane, mm) to `onward[..2]` and its length to `onward[2]`. The length is
 /// `max + 0.4·min` of the components, within 8 % of the Euclidean: a region's border can
 /// hold thousands of cut edges, and a square root and a division each would cost a third
@@ -313,6 +320,10 @@ pub struct DepthStep {
     kept: Vec<u32>,
     /// Stamps of this frame's regions smaller than a hand ([`Verdict::Small`]).
     fragments: Vec<u32>,
+    /// Stamps of the surfaces passed over this frame for reaching the image's edge
+    /// ([`DepthStep::visit_surface`]): no depth-step seed is taken there, but an extremity
+    /// may still be (a hand on the same surface as a head cut by the image's top).
+    passed_over: Vec<u32>,
     /// Stamps and seed depths (mm) of this frame's smaller fragments, of
     /// `MIN_FAR_FINGERTIP_PX` pixels up to `MIN_FINGERTIP_PX`.
     small_fragments: Vec<(u32, u16)>,
@@ -371,6 +382,7 @@ impl DepthStep {
             self.stamp.fill(0);
             self.kept.clear();
             self.fragments.clear();
+            self.passed_over.clear();
             self.small_fragments.clear();
             self.next_stamp = 0;
         }
@@ -409,11 +421,13 @@ impl DepthStep {
         self.kept_hands.clear();
         self.kept_far_end_of.clear();
         self.fragments.clear();
+        self.passed_over.clear();
         self.small_fragments.clear();
         self.small_fragments.reserve(MAX_SMALL_FRAGMENTS);
         // Worst cases, once: a warm tracker never allocates here.
         self.kept.reserve(attempts_for(max_hands) + max_hands);
         self.fragments.reserve(attempts_for(max_hands) + max_hands);
+        self.passed_over.reserve(MAX_PASSED_OVER);
         self.kept_seeds.reserve(max_hands);
         self.kept_wrists.reserve(max_hands);
         self.kept_hands.reserve(max_hands);
@@ -591,7 +605,8 @@ impl DepthStep {
                 break;
             }
             let seed = self.extremities.seeds[i];
-            if self.stamp[seed as usize] >= frame_first_stamp {
+            let stamp = self.stamp[seed as usize];
+            if stamp >= frame_first_stamp && !self.passed_over.contains(&stamp) {
                 continue; // tried already, from a nearer seed
             }
             if light.is_some_and(|l| !l.lit(seed as usize % w, seed as usize / w)) {
@@ -624,6 +639,9 @@ impl DepthStep {
     /// (neighbours within `step_mm`), so that none of its samples seeds another attempt.
     fn visit_surface(&mut self, depth: &DepthImage, seed: u32, far_mm: f32, step_mm: f32) {
         let stamp = self.fresh_stamp();
+        if self.passed_over.len() < MAX_PASSED_OVER {
+            self.passed_over.push(stamp);
+        }
         let (w, h) = (depth.width(), depth.height());
         let d = depth.data();
         self.region.clear();
