@@ -12,7 +12,9 @@
 //! 4. The region's border is classified edge by edge: a step down to the background or to
 //!    nothing is *clean*; a step toward something nearer is *occluded*; a neighbour within
 //!    the step but beyond the band or the extent is *cut*; a neighbour outside the image is
-//!    *edge* (so is one within `edge_margin_px` of it, where the median leaves no depth).
+//!    *edge* (so is one within `edge_margin_px` of it, where the median leaves no depth,
+//!    and one the camera measured nothing at that begins a straight run of such pixels
+//!    reaching the edge within `FADE_MM`: the dark periphery of a time-of-flight image).
 //!    A hand is a region bounded mostly by clean edges: it is kept when its area is
 //!    a hand's, less than `max_cut` of its border is cut, less than `max_occluded` is
 //!    occluded, less than `max_edge` lies on the image's edge, it touches
@@ -192,6 +194,43 @@ const MAX_SMALL_FRAGMENTS: usize = 32;
 /// never allocates for them; an extremity on a surface passed over beyond these is not
 /// tried, as one on a region grown is not.
 const MAX_PASSED_OVER: usize = 32;
+
+/// How far short of the image's edge a surface may end, with nothing measured between, and
+/// still be cut by it, mm on the image plane: half a small wrist's breadth, as
+/// [`MIN_WRIST_MM`]. A time-of-flight camera's emitter and lens leave its periphery the
+/// darkest part of the image (cos^n of the angle off the axis), so a surface running out
+/// of the view drops out a few pixels before the edge: on elbow-out, a forearm held out
+/// toward the left edge at 1.3 m ends 2–5 px (10–25 mm) short of it on a Zcam, a round
+/// end that passed for a hand's.
+const FADE_MM: f32 = 25.0;
+
+/// Whether the pixel `q` with nothing measured, beside `p` of a region, begins a straight
+/// run of pixels with nothing measured that reaches the image's edge (within `margin` of
+/// the border) in at most `fade_px` pixels, going on from `p` through `q`.
+fn fades_into_edge(
+    raw: &[u16],
+    (w, h): (usize, usize),
+    (qx, qy): (usize, usize),
+    (px, py): (usize, usize),
+    margin: usize,
+    fade_px: usize,
+) -> bool {
+    let (dx, dy) = (qx as isize - px as isize, qy as isize - py as isize);
+    let (mut x, mut y) = (qx as isize, qy as isize);
+    for _ in 0..=fade_px {
+        let inside =
+            |v: isize, n: usize| v >= margin as isize && v + (margin as isize) < n as isize;
+        if !inside(x, w) || !inside(y, h) {
+            return true;
+        }
+        if raw[y as usize * w + x as usize] != 0 {
+            return false;
+        }
+        x += dx;
+        y += dy;
+    }
+    false
+}
 
 /// Adds `d` (image plane, mm) to `onward[..2]` and its length to `onward[2]`. The length is
 /// `max + 0.4·min` of the components, within 8 % of the Euclidean: a region's border can
@@ -931,6 +970,9 @@ impl DepthStep {
         self.region.push(seed);
         self.stamp[seed as usize] = stamp;
         let m = (cfg.edge_margin_px as usize).max(1);
+        // Pixels of nothing measured between a region's pixel and the image's edge that
+        // still count as the edge, at the seed's depth (a region spans little depth).
+        let fade_px = (FADE_MM / rays.mm_per_px(seed_z as f32)).ceil() as usize;
         let mut head = 0;
         while head < self.region.len() {
             let p = self.region[head] as usize;
@@ -983,6 +1025,10 @@ impl DepthStep {
                 // surface may go on beyond the key, so the key cut it there.
                 if d[q] == 0 && zp + step >= self.key_far_mm {
                     cut += 1;
+                    continue;
+                }
+                if rd[q] == 0 && fades_into_edge(rd, (w, h), (qx, qy), (x, y), m, fade_px) {
+                    edge += 1;
                     continue;
                 }
                 if d[q] == 0 || zq > zp + step {
