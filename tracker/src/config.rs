@@ -75,7 +75,8 @@ pub struct AssocConfig {
     /// the centroid plus that offset, as the hand moved; the frame's own measurement is
     /// still reported. A second frame in a row that keeps the new offset is a real change
     /// (a finger curled, the hand turned) and is taken. A hand that moves keeps its offset
-    /// and is never held. 0: off.
+    /// and is never held, nor is one whose region more than doubled or halved since the
+    /// offset was taken (its centroid moved with what it took in or lost). 0: off.
     pub tip_hop_mm: f32,
 }
 

@@ -62,6 +62,8 @@ pub struct Track {
     /// The fingertip's offset from the hand's centroid at the last measurement the pointer
     /// took, pixels (see `association.tip_hop_mm`).
     pub tip_offset_px: [f32; 2],
+    /// The area of the region that offset was measured on, pixels.
+    pub tip_offset_area_px: u32,
     /// The offset of last frame's fingertip, when it was held as a hop.
     pub hopped: Option<[f32; 2]>,
 }
@@ -79,11 +81,14 @@ impl Track {
         let kept = [0, 1].map(|a| b.centroid_px[a] + self.tip_offset_px[a]);
         let (d_raw, d_kept) = (mm(b.tip_px, self.predicted), mm(kept, self.predicted));
         let again = held.is_some_and(|h| mm(h, offset) <= hop_mm);
-        if hop_mm > 0.0 && d_raw > hop_mm && 2.0 * d_kept < d_raw && !again {
+        let (a, last) = (b.area_px as f32, self.tip_offset_area_px as f32);
+        let same_region = a <= HOP_AREA_RATIO * last && last <= HOP_AREA_RATIO * a;
+        if hop_mm > 0.0 && d_raw > hop_mm && 2.0 * d_kept < d_raw && !again && same_region {
             self.hopped = Some(offset);
             return kept;
         }
         self.tip_offset_px = offset;
+        self.tip_offset_area_px = b.area_px;
         b.tip_px
     }
 
@@ -99,6 +104,13 @@ impl Track {
 }
 
 /// The fingertip's offset from the centroid of blob `b`, pixels.
+/// Largest change of a hand's region area between frames, as a ratio, over which its
+/// centroid still tells where the fingertip is (`association.tip_hop_mm`): a region that
+/// grows or shrinks by half again took in or lost a part of the hand or arm (far-hover: a
+/// hand 2.2 m away measured as its fingertip alone, 132 px, then with its forearm, 427 px),
+/// and its centroid moved for that, not the hand.
+const HOP_AREA_RATIO: f32 = 2.0;
+
 fn tip_offset(b: &Blob) -> [f32; 2] {
     [0, 1].map(|a| b.tip_px[a] - b.centroid_px[a])
 }
@@ -314,6 +326,7 @@ impl Tracks {
                 last_mapped: screen.map(b.tip_mm),
                 matched: Some(mi),
                 tip_offset_px: tip_offset(b),
+                tip_offset_area_px: b.area_px,
                 hopped: None,
             });
         }
@@ -454,6 +467,44 @@ mod tests {
         let blobs = limb_and_a_hand();
         assert_eq!(claimed(&blobs, &taken(&[0]))[..3], [true, true, false]);
         assert_eq!(claimed(&blobs, &taken(&[1]))[..3], [true, true, false]);
+    }
+
+    /// A track whose fingertip was last measured on a region of `area_px` pixels at its
+    /// centroid (offset 0), predicted at (114, 111) px.
+    fn track_measured_on(area_px: u32) -> Track {
+        let cfg = TrackerConfig::default();
+        let mut tracks = Tracks::with_capacity(1);
+        let screen = ScreenMap::new(&cfg.touch, [1.0, 1.0]);
+        let b = Blob {
+            area_px,
+            ..Blob::default()
+        };
+        tracks.spawn(&cfg, &[b], &taken(&[]), &screen);
+        let mut t = tracks.list[0];
+        t.predicted = [114.0, 111.0];
+        t
+    }
+
+    #[test]
+    fn a_fingertip_is_held_as_a_hop_only_on_a_region_about_as_large_as_before() {
+        // far-hover: a hand 2.2 m away (5.6 mm a pixel) measured as its fingertip alone,
+        // then with its forearm: the fingertip stayed where it was, 21 px from the
+        // prediction, and the centroid moved 17 px toward it with what the region took in.
+        let blob = |area_px| Blob {
+            area_px,
+            tip_px: [133.0, 101.0],
+            centroid_px: [119.0, 115.0],
+            ..Blob::default()
+        };
+        let mm_per_px = 5.6;
+        let grown = track_measured_on(132).pointer_measurement(30.0, &blob(427), mm_per_px);
+        assert_eq!(
+            grown,
+            [133.0, 101.0],
+            "a region 3.2 times as large: the fingertip"
+        );
+        let same = track_measured_on(400).pointer_measurement(30.0, &blob(427), mm_per_px);
+        assert_eq!(same, [119.0, 115.0], "the same region: held as a hop");
     }
 
     #[test]
