@@ -5,8 +5,11 @@
 //! by the border and a hand reaching back behind the body are not. A desk edge nearer
 //! than the hand along the image's bottom neither is a hand nor hides one.
 
-use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, Intrinsics};
-use vts_tracker::{Plane, Tracker, TrackerConfig};
+mod common;
+
+use common::mm_frame;
+use vts_camera::{DepthFrame, Intrinsics};
+use vts_tracker::TrackerConfig;
 
 const W: u32 = 640;
 const H: u32 = 480;
@@ -45,14 +48,7 @@ fn person(x0: f32, arm: Arm, background: u16) -> DepthFrame {
 }
 
 fn frame(v: Vec<u16>) -> DepthFrame {
-    DepthFrame::from_samples(
-        W,
-        H,
-        DepthEncoding::Unit16 { unit_m: 0.001 },
-        DepthKind::Z,
-        DepthSamples::Unit16(v),
-    )
-    .expect("frame")
+    mm_frame(W, H, v)
 }
 
 /// Sets the samples of the box (px) to `z` mm.
@@ -129,15 +125,8 @@ fn hands(frame: &DepthFrame) -> Vec<[f32; 2]> {
 }
 
 /// Hand centroids the tracker with `cfg` reports, its planes at 1.6 / 1.5 m.
-fn hands_with(frame: &DepthFrame, mut cfg: TrackerConfig) -> Vec<[f32; 2]> {
-    cfg.touch.hover = Plane::at_z(1600.0);
-    cfg.touch.touch = Plane::at_z(1500.0);
-    let mut t = Tracker::new(cfg, k(), W, H).expect("tracker");
-    t.detect(frame)
-        .expect("detect")
-        .iter()
-        .map(|b| b.centroid_px)
-        .collect()
+fn hands_with(frame: &DepthFrame, cfg: TrackerConfig) -> Vec<[f32; 2]> {
+    common::centroids(frame, k(), cfg, (1600.0, 1500.0))
 }
 
 #[test]
@@ -307,14 +296,7 @@ fn a_surface_cut_off_by_the_keys_far_limit_is_not_a_hand() {
                 v[(y * W + x) as usize] = z;
             }
         }
-        DepthFrame::from_samples(
-            W,
-            H,
-            DepthEncoding::Unit16 { unit_m: 0.001 },
-            DepthKind::Z,
-            DepthSamples::Unit16(v),
-        )
-        .expect("frame")
+        mm_frame(W, H, v)
     };
     assert_eq!(hands(&patch(2390)).len(), 0, "at the key's far limit");
     assert_eq!(hands(&patch(2000)).len(), 1, "inside the key");

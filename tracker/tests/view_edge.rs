@@ -9,7 +9,7 @@ mod common;
 
 use common::{intrinsics, mm_frame};
 use vts_camera::{DepthFrame, Intrinsics};
-use vts_tracker::{Plane, Tracker, TrackerConfig};
+use vts_tracker::TrackerConfig;
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -59,15 +59,7 @@ fn scene(short_mm: f32) -> DepthFrame {
 
 /// Hand centroids the default tracker reports, its planes at 1.1 / 1.0 m.
 fn hands(frame: &DepthFrame) -> Vec<[f32; 2]> {
-    let mut cfg = TrackerConfig::default();
-    cfg.touch.hover = Plane::at_z(1100.0);
-    cfg.touch.touch = Plane::at_z(1000.0);
-    let mut t = Tracker::new(cfg, k(), W, H).expect("tracker");
-    t.detect(frame)
-        .expect("detect")
-        .iter()
-        .map(|b| b.centroid_px)
-        .collect()
+    common::centroids(frame, k(), TrackerConfig::default(), (1100.0, 1000.0))
 }
 
 #[test]

@@ -215,11 +215,10 @@ fn fades_into_edge(
     margin: usize,
     fade_px: usize,
 ) -> bool {
+    let inside = |v: isize, n: usize| v >= margin as isize && v + (margin as isize) < n as isize;
     let (dx, dy) = (qx as isize - px as isize, qy as isize - py as isize);
     let (mut x, mut y) = (qx as isize, qy as isize);
     for _ in 0..=fade_px {
-        let inside =
-            |v: isize, n: usize| v >= margin as isize && v + (margin as isize) < n as isize;
         if !inside(x, w) || !inside(y, h) {
             return true;
         }

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use vts_camera::{DepthEncoding, DepthFrame, DepthKind, DepthSamples, Intrinsics};
-use vts_tracker::{Tracker, TrackerConfig};
+use vts_tracker::{Plane, Tracker, TrackerConfig};
 
 /// A hand drawn as a disc of radius `r_px` at `(x, y)`, `z_mm` at its centre, rising
 /// `dome_mm` toward the rim (so its nearest point is the centre).
@@ -68,6 +68,25 @@ pub fn ramp(
             v[(y * w + x) as usize] = (z0 + t * (z1 - z0)) as u16;
         }
     }
+}
+
+/// The hand centroids (px) a tracker with `cfg` and intrinsics `k` finds in `frame`, its
+/// hover and touch planes at `hover_mm` and `touch_mm` (z).
+pub fn centroids(
+    frame: &DepthFrame,
+    k: Intrinsics,
+    mut cfg: TrackerConfig,
+    (hover_mm, touch_mm): (f32, f32),
+) -> Vec<[f32; 2]> {
+    cfg.touch.hover = Plane::at_z(hover_mm);
+    cfg.touch.touch = Plane::at_z(touch_mm);
+    let (w, h) = (frame.width(), frame.height());
+    let mut t = Tracker::new(cfg, k, w, h).expect("tracker");
+    t.detect(frame)
+        .expect("detect")
+        .iter()
+        .map(|b| b.centroid_px)
+        .collect()
 }
 
 /// The fingertips (px) the default settings with `max_hands` find in `frame`, left to right.
