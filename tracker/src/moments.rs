@@ -18,6 +18,10 @@
 //!   the same depth: an order statistic, so that no single pixel decides where the
 //!   fingertip is, while its depth still comes from the nearest samples.
 //!
+//! A region's other end ([`other_end`]) is read the same way, nearest the touch plane
+//! among its points within `OTHER_END_MM` of the point farthest from the fingertip: where a
+//! track finds its hand when the fingertip was read at the elbow ([`crate::tracks`]).
+//!
 //! Nearest the plane is the fingertip of a hand pointing at the plane, but not of an open
 //! palm facing the camera: a palm tilted back by a few degrees puts its heel nearest, 5–10 cm
 //! from the fingertips (a wave). Farthest from the wrist is the fingertip either way: a hand
@@ -44,6 +48,9 @@ pub enum TipCriterion {
     /// Minus the 3D distance from the wrist (where the hand goes on into its forearm),
     /// camera frame, mm.
     FarthestFrom([f32; 3]),
+    /// The signed distance to the touch plane over the points at least `.1` mm from `.0`
+    /// (camera frame, mm); no other point is a fingertip.
+    NearestPlaneBeyond([f32; 3], f32),
 }
 
 impl TipCriterion {
@@ -53,19 +60,58 @@ impl TipCriterion {
         match *self {
             Self::NearestPlane => touch.signed_distance(p),
             Self::FarthestFrom(w) => -distance2(p, w).sqrt(),
+            Self::NearestPlaneBeyond(from, least) if distance2(p, from) >= least * least => {
+                touch.signed_distance(p)
+            }
+            Self::NearestPlaneBeyond(..) => f32::INFINITY,
+        }
+    }
+
+    /// The criterion without its restriction to some points: the value its fingertip's
+    /// apex is read in.
+    fn unrestricted(&self) -> Self {
+        match *self {
+            Self::NearestPlaneBeyond(..) => Self::NearestPlane,
+            other => other,
         }
     }
 
     /// The unit direction at `p` in which the value grows.
     fn gradient(&self, touch: &Plane, p: [f32; 3]) -> [f32; 3] {
         match *self {
-            Self::NearestPlane => touch.normal,
+            Self::NearestPlane | Self::NearestPlaneBeyond(..) => touch.normal,
             Self::FarthestFrom(w) => {
                 let r = distance2(p, w).sqrt().max(1e-3);
                 [0, 1, 2].map(|a| (w[a] - p[a]) / r)
             }
         }
     }
+}
+
+/// How far from a region's far end its other end's fingertip may lie, mm: the fingers and
+/// the distal half of the palm (a hand is 17–21 cm from wrist crease to the middle
+/// fingertip, ANSUR II 2012).
+const OTHER_END_MM: f32 = 100.0;
+
+/// The fingertip at the other end of blob `b`'s region (component `c`) from its fingertip:
+/// nearest the touch plane within `OTHER_END_MM` of the region's point farthest from the
+/// fingertip (pixels, camera frame mm; `None` if there is none). See
+/// [`crate::tracks::take_other_ends`].
+pub fn other_end(
+    b: &Blob,
+    c: &Component,
+    (labels, depth): (&Image<u32>, &DepthImage),
+    rays: &PixelRays,
+    touch: &Plane,
+    tip_band_mm: f32,
+) -> Option<([f32; 2], [f32; 3])> {
+    let at = |tip| measure(b.label, c, labels, depth, rays, touch, tip, tip_band_mm);
+    let far = at(TipCriterion::FarthestFrom(b.tip_mm));
+    let span = distance2(far.tip_mm, b.tip_mm).sqrt();
+    let least = (span - OTHER_END_MM).max(0.0);
+    let end = at(TipCriterion::NearestPlaneBeyond(b.tip_mm, least));
+    let finite = end.tip_px.iter().chain(&end.tip_mm).all(|v| v.is_finite());
+    finite.then_some((end.tip_px, end.tip_mm))
 }
 
 /// Keeps the `N` smallest values seen in `smallest`, in increasing order.
@@ -212,7 +258,7 @@ pub fn measure(
     let band_mean = tp.map(|v| (v / tn) as f32);
     let n_near = (tn as usize).div_ceil(2).min(TIP_DEPTH_SAMPLES);
     let apex = smallest[..n_near].iter().sum::<f32>() / n_near as f32;
-    let lift = tip.value(touch, band_mean) - apex;
+    let lift = tip.unrestricted().value(touch, band_mean) - apex;
     let up = tip.gradient(touch, band_mean);
     let mut tip_mm = [0, 1, 2].map(|a| band_mean[a] - up[a] * lift);
     let mut tip_px = [(tu / tn) as f32, (tv / tn) as f32];
@@ -243,9 +289,9 @@ mod tests {
     use proptest::prelude::*;
     use vts_camera::Intrinsics;
 
-    /// A 21 × 21-pixel patch at `z(x, y)` mm (0: none) in a 64 × 64 image, measured nearest
-    /// the plane z = 500 mm: its fingertip pixel and 3D point.
-    fn tip_of(z: impl Fn(usize, usize) -> u16) -> ([f32; 2], [f32; 3]) {
+    /// A 21 × 21-pixel patch at `z(x, y)` mm (0: none), columns and rows 20–40 of a
+    /// 64 × 64 image 44° across: its component, labels, depths and rays.
+    fn patch(z: impl Fn(usize, usize) -> u16) -> (Component, Image<u32>, DepthImage, PixelRays) {
         let (w, h) = (64, 64);
         let mut rays = PixelRays::default();
         rays.prepare(&Intrinsics::from_hfov(w as u32, h as u32, 44.0), w, h);
@@ -268,18 +314,52 @@ mod tests {
                 );
             }
         }
+        (c, labels, depth, rays)
+    }
+
+    /// A patch's blob, its fingertip nearest the plane z = 500 mm.
+    fn nearest_plane(
+        (c, labels, depth, rays): &(Component, Image<u32>, DepthImage, PixelRays),
+    ) -> Blob {
         let plane = Plane::at_z(500.0);
-        let b = measure(
-            1,
-            &c,
-            &labels,
-            &depth,
-            &rays,
-            &plane,
-            TipCriterion::NearestPlane,
-            15.0,
-        );
+        let tip = TipCriterion::NearestPlane;
+        measure(1, c, labels, depth, rays, &plane, tip, 15.0)
+    }
+
+    /// The patch's fingertip nearest the plane z = 500 mm: its pixel and 3D point.
+    fn tip_of(z: impl Fn(usize, usize) -> u16) -> ([f32; 2], [f32; 3]) {
+        let b = nearest_plane(&patch(z));
         (b.tip_px, b.tip_mm)
+    }
+
+    #[test]
+    fn the_other_end_of_a_forearm_read_from_its_elbow_is_the_finger_pointing_at_the_plane() {
+        // A forearm 7 px (88 mm) broad up the patch: its elbow at the bottom row, 900 mm
+        // away, rising to 1000 mm at row 30; the hand above, its finger at (31, 24) 40 mm
+        // nearer than the palm. Read from the elbow, the other end is the finger: the
+        // region's point farthest from the elbow is the palm's top edge, and the nearest
+        // point of all is the elbow itself.
+        let limb = |x: usize, y: usize| match (x, y) {
+            (28..=34, 30..) => 900 + 10 * (40 - y as u16),
+            (30..=32, 23..=25) => 960,
+            (28..=34, _) => 1000,
+            _ => 0,
+        };
+        let p = patch(limb);
+        let elbow = nearest_plane(&p);
+        assert!(
+            elbow.tip_px[1] > 39.0,
+            "read at the elbow: {:?}",
+            elbow.tip_px
+        );
+        let (c, labels, depth, rays) = &p;
+        let plane = Plane::at_z(500.0);
+        let (px, mm) = other_end(&elbow, c, (labels, depth), rays, &plane, 15.0).expect("an end");
+        assert!(
+            (px[0] - 31.0).abs() < 1.1 && (px[1] - 24.0).abs() < 1.1,
+            "the finger: {px:?}"
+        );
+        assert!((mm[2] - 960.0).abs() < 5.0, "at its depth: {mm:?}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ use crate::image::{DepthImage, Image};
 use crate::keying::{Key, KeyStats};
 use crate::label::Labeller;
 use crate::median::Median;
-use crate::moments::{measure, Blob, TipCriterion};
+use crate::moments::{measure, other_end, Blob, TipCriterion};
 use crate::noise::DepthNoise;
 use crate::reflectivity::Reflectivity;
 use crate::screen::ScreenMap;
@@ -333,6 +333,24 @@ impl Tracker {
         Ok(&s.blobs)
     }
 
+    /// Reads a blob's fingertip at its region's other end where a still confirmed track
+    /// lost its hand there ([`tracks::take_other_ends`]).
+    fn read_lost_hands_at_other_ends(&mut self, frame: &DepthFrame, gates: &[Gate]) {
+        let s = &mut self.scratch;
+        let (rays, width) = (&self.rays, self.width as usize);
+        let noise_factor = self.cfg.median.noise_factor();
+        let (touch, band) = (&self.cfg.touch.touch, self.cfg.tip_band_mm);
+        let components = s.labeller.components();
+        let hop = (rays, self.cfg.association.tip_hop_mm);
+        tracks::take_other_ends(gates, &mut s.blobs, hop, |b| {
+            let c = components.get((b.label as usize).checked_sub(1)?)?;
+            let images = (s.labeller.labels(), &s.filtered);
+            let (px, mm) = other_end(b, c, images, rays, touch, band)?;
+            let noise = noise_factor * s.noise.sigma_at(frame.amplitude(), width, px);
+            Some((px, mm, noise))
+        });
+    }
+
     /// Processes one frame: [`Tracker::detect`], then the track stages of
     /// [`crate::tracks`] (predict, associate, update, retire, spawn, confirm), then each
     /// confirmed hand's pointer, touch state and events.
@@ -344,6 +362,9 @@ impl Tracker {
             _ => 1.0 / 30.0,
         };
         self.last_time = Some(t);
+        let mut gates = [Gate::new([0.0; 2], [0.0; 2], &self.cfg.association, 0.0, false); MAX];
+        let n_tracks = self.tracks.predict(&self.cfg, dt, &mut gates);
+        self.read_lost_hands_at_other_ends(frame, &gates[..n_tracks]);
         let out = &mut self.output;
         out.frame = frame.sequence;
         out.time_s = t;
@@ -355,14 +376,12 @@ impl Tracker {
             frame: frame.sequence,
             time_s: t,
         };
-        let blobs = &self.scratch.blobs;
-        let mut gates = [Gate::new([0.0; 2], [0.0; 2], &self.cfg.association, 0.0, false); MAX];
-        let n_tracks = self.tracks.predict(&self.cfg, dt, &mut gates);
         let mut cands = [Candidate {
             tip_px: [0.0; 2],
             mm_per_px: 1.0,
         }; MAX];
         let rays = &self.rays;
+        let blobs = &self.scratch.blobs;
         let n_cands = candidates(blobs, |z| rays.mm_per_px(z), &mut cands);
         let mut assignment = assoc::associate(&gates[..n_tracks], &cands[..n_cands]);
         self.tracks.one_per_limb(&mut assignment, blobs);

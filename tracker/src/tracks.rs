@@ -16,12 +16,15 @@
 //! (`association.tip_hop_mm`). Of the two ends of one limb that the segmentation found
 //! both of ([`Blob::far_end_of`]), a track may hold either, but no new track starts on the
 //! other, and a tentative one there gives way: one limb has one hand ([`claimed`],
-//! [`Tracks::one_per_limb`]).
+//! [`Tracks::one_per_limb`]). A still track that lost its hand where a region's other end
+//! lies, the region's fingertip read far off at its elbow, finds the hand there
+//! ([`take_other_ends`]).
 
 use crate::assoc::{Candidate, Gate, MAX};
 use crate::config::TrackerConfig;
 use crate::events::{EventKind, EventSink, Side};
 use crate::filter::{DepthFilter, PointFilter};
+use crate::geometry::PixelRays;
 use crate::moments::Blob;
 use crate::screen::ScreenMap;
 use crate::touch::TouchTracker;
@@ -421,6 +424,54 @@ fn in_box(bbox: [u32; 4], margin: f32, p: [f32; 2]) -> bool {
     p[0] >= x0 - margin && p[0] <= x1 + margin && p[1] >= y0 - margin && p[1] <= y1 + margin
 }
 
+/// Reads a blob's fingertip at its region's other end for a confirmed track that lost its
+/// hand there: when the blob's fingertip lies outside every confirmed track's gate, and
+/// its other end (`other_end`: pixels, camera-frame mm, its noise as
+/// [`Blob::tip_noise_mm`]) lies within `hop_mm` of where one of them, moving less than
+/// `hop_mm` a frame and with no blob's fingertip in its gate, predicts its hand. The
+/// fingertip was read at the wrong end of one region: a forearm raised with its hand close
+/// in front of the body bends the elbow toward the camera, and a short forearm's region,
+/// grown from the elbow (its nearest point), takes in the hand it goes on to. Where the hand
+/// ramps into the body through mixed pixels the region looks cut, so the elbow looks like
+/// its distal end (elbow-in-front). Held to a still hand and to the hop: near a moving hand, or
+/// farther off, the region's other end is as likely where its extent cut it (far-hover's
+/// raised forearm, tap-grid's wrist).
+pub fn take_other_ends(
+    gates: &[Gate],
+    blobs: &mut [Blob],
+    (rays, hop_mm): (&PixelRays, f32),
+    mut other_end: impl FnMut(&Blob) -> Option<([f32; 2], [f32; 3], f32)>,
+) {
+    let off_mm =
+        |g: &Gate, px: [f32; 2], z_mm: f32| g.distance_px(px) * rays.mm_per_px(z_mm.max(1.0));
+    let confirmed = || gates.iter().filter(|g| g.confirmed);
+    let n = blobs.len().min(MAX);
+    for i in 0..n {
+        let b = &blobs[i];
+        if confirmed().any(|g| off_mm(g, b.tip_px, b.tip_mm[2]) <= g.radius_mm) {
+            continue;
+        }
+        let Some((px, mm, noise)) = other_end(b) else {
+            continue;
+        };
+        // A still track with no blob's fingertip in its gate, its hand predicted there.
+        let holds = |g: &&Gate| {
+            let still = distance2_px(g.last_px, g.predicted_px).sqrt() * rays.mm_per_px(mm[2]);
+            let lost = |o: &Blob| off_mm(g, o.tip_px, o.tip_mm[2]) > g.radius_mm;
+            still <= hop_mm && off_mm(g, px, mm[2]) <= hop_mm && blobs[..n].iter().all(lost)
+        };
+        if confirmed().any(|g| holds(&g)) {
+            let b = &mut blobs[i];
+            (b.tip_px, b.tip_mm, b.tip_noise_mm) = (px, mm, noise);
+        }
+    }
+}
+
+/// Squared distance between two image points, px².
+fn distance2_px(a: [f32; 2], b: [f32; 2]) -> f32 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
 /// The candidates the association matches: each blob's fingertip and image scale.
 pub fn candidates(
     blobs: &[Blob],
@@ -505,6 +556,71 @@ mod tests {
         );
         let same = track_measured_on(400).pointer_measurement(30.0, &blob(427), mm_per_px);
         assert_eq!(same, [119.0, 115.0], "the same region: held as a hop");
+    }
+
+    /// elbow-in-front, noise seed 0, frame 23 (320×240, 44° across): the region grown from
+    /// the elbow, 1210 mm away, took in the hand the track held at (141, 125) px; its
+    /// fingertip was read at the elbow, 61 px (190 mm) below, its other end at the hand.
+    fn elbow_read_as_the_fingertip() -> Blob {
+        Blob {
+            tip_px: [141.0, 186.0],
+            tip_mm: [0.0, 0.0, 1210.0],
+            tip_noise_mm: 9.0,
+            ..Blob::default()
+        }
+    }
+
+    fn still_gate_at(px: [f32; 2], to: [f32; 2]) -> Gate {
+        let cfg = TrackerConfig::default();
+        Gate::new(px, to, &cfg.association, 0.0, true)
+    }
+
+    /// The blobs' fingertips after [`take_other_ends`] with the hand's other end at `end`.
+    fn turned(gate: Gate, mut blobs: Vec<Blob>, end: [f32; 2]) -> Vec<[f32; 2]> {
+        let mut rays = PixelRays::default();
+        rays.prepare(&vts_camera::Intrinsics::from_hfov(320, 240, 44.0), 320, 240);
+        take_other_ends(&[gate], &mut blobs, (&rays, 30.0), |_| {
+            Some((end, [0.0, 0.0, 1240.0], 12.0))
+        });
+        blobs.iter().map(|b| b.tip_px).collect()
+    }
+
+    #[test]
+    fn a_still_hand_lost_at_the_far_end_of_its_elbows_region_is_read_there() {
+        let gate = still_gate_at([141.0, 125.0], [141.0, 125.5]);
+        let hand = [141.0, 126.0];
+        let blobs = vec![elbow_read_as_the_fingertip()];
+        assert_eq!(turned(gate, blobs.clone(), hand), vec![hand]);
+        // Moving 15 px (46 mm) a frame, or the other end 20 px (61 mm) off: not the hand's.
+        let moving = still_gate_at([141.0, 125.0], [141.0, 140.0]);
+        assert_eq!(turned(moving, blobs.clone(), hand), vec![[141.0, 186.0]]);
+        assert_eq!(
+            turned(gate, blobs.clone(), [141.0, 146.0]),
+            vec![[141.0, 186.0]]
+        );
+        // A blob of its own where the track predicts its hand: that is the hand.
+        let own = Blob {
+            tip_px: [141.0, 125.2],
+            tip_mm: [0.0, 0.0, 1240.0],
+            ..Blob::default()
+        };
+        let both = vec![elbow_read_as_the_fingertip(), own];
+        assert_eq!(
+            turned(gate, both, hand),
+            vec![[141.0, 186.0], [141.0, 125.2]]
+        );
+    }
+
+    #[test]
+    fn a_blob_whose_fingertip_a_track_gates_is_not_turned_round() {
+        let gate = still_gate_at([141.0, 170.0], [141.0, 170.0]);
+        let mut rays = PixelRays::default();
+        rays.prepare(&vts_camera::Intrinsics::from_hfov(320, 240, 44.0), 320, 240);
+        let mut blobs = [elbow_read_as_the_fingertip()];
+        take_other_ends(&[gate], &mut blobs, (&rays, 30.0), |_| {
+            panic!("the other end is looked for only when no track gates the fingertip")
+        });
+        assert_eq!(blobs[0].tip_px, [141.0, 186.0]);
     }
 
     #[test]
