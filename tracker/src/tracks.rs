@@ -444,23 +444,32 @@ pub fn take_other_ends(
 ) {
     let off_mm =
         |g: &Gate, px: [f32; 2], z_mm: f32| g.distance_px(px) * rays.mm_per_px(z_mm.max(1.0));
-    let confirmed = || gates.iter().filter(|g| g.confirmed);
     let n = blobs.len().min(MAX);
+    // The confirmed tracks with no blob's fingertip in their gates: most frames none, and no
+    // other end is looked for.
+    let mut lost = [false; MAX];
+    for (l, g) in lost.iter_mut().zip(gates) {
+        *l = g.confirmed
+            && (blobs[..n].iter()).all(|o| off_mm(g, o.tip_px, o.tip_mm[2]) > g.radius_mm);
+    }
     for i in 0..n {
+        if !lost.contains(&true) {
+            return;
+        }
         let b = &blobs[i];
-        if confirmed().any(|g| off_mm(g, b.tip_px, b.tip_mm[2]) <= g.radius_mm) {
+        if (gates.iter()).any(|g| g.confirmed && off_mm(g, b.tip_px, b.tip_mm[2]) <= g.radius_mm) {
             continue;
         }
         let Some((px, mm, noise)) = other_end(b) else {
             continue;
         };
-        // A still track with no blob's fingertip in its gate, its hand predicted there.
-        let holds = |g: &&Gate| {
+        // A still track, its hand predicted there.
+        let holds = |g: &Gate| {
             let still = distance2_px(g.last_px, g.predicted_px).sqrt() * rays.mm_per_px(mm[2]);
-            let lost = |o: &Blob| off_mm(g, o.tip_px, o.tip_mm[2]) > g.radius_mm;
-            still <= hop_mm && off_mm(g, px, mm[2]) <= hop_mm && blobs[..n].iter().all(lost)
+            still <= hop_mm && off_mm(g, px, mm[2]) <= hop_mm
         };
-        if confirmed().any(|g| holds(&g)) {
+        if let Some(j) = (0..gates.len().min(MAX)).find(|&j| lost[j] && holds(&gates[j])) {
+            lost[j] = false;
             let b = &mut blobs[i];
             (b.tip_px, b.tip_mm, b.tip_noise_mm) = (px, mm, noise);
         }
