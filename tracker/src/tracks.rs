@@ -579,7 +579,8 @@ mod tests {
         }
     }
 
-    fn still_gate_at(px: [f32; 2], to: [f32; 2]) -> Gate {
+    /// A confirmed track's gate, last estimated at `px`, predicted at `to`.
+    fn confirmed_gate(px: [f32; 2], to: [f32; 2]) -> Gate {
         let cfg = TrackerConfig::default();
         Gate::new(px, to, &cfg.association, 0.0, true)
     }
@@ -596,12 +597,12 @@ mod tests {
 
     #[test]
     fn a_still_hand_lost_at_the_far_end_of_its_elbows_region_is_read_there() {
-        let gate = still_gate_at([141.0, 125.0], [141.0, 125.5]);
+        let gate = confirmed_gate([141.0, 125.0], [141.0, 125.5]);
         let hand = [141.0, 126.0];
         let blobs = vec![elbow_read_as_the_fingertip()];
         assert_eq!(turned(gate, blobs.clone(), hand), vec![hand]);
         // Moving 15 px (46 mm) a frame, or the other end 20 px (61 mm) off: not the hand's.
-        let moving = still_gate_at([141.0, 125.0], [141.0, 140.0]);
+        let moving = confirmed_gate([141.0, 125.0], [141.0, 140.0]);
         assert_eq!(turned(moving, blobs.clone(), hand), vec![[141.0, 186.0]]);
         assert_eq!(
             turned(gate, blobs.clone(), [141.0, 146.0]),
@@ -622,7 +623,7 @@ mod tests {
 
     #[test]
     fn a_blob_whose_fingertip_a_track_gates_is_not_turned_round() {
-        let gate = still_gate_at([141.0, 170.0], [141.0, 170.0]);
+        let gate = confirmed_gate([141.0, 170.0], [141.0, 170.0]);
         let mut rays = PixelRays::default();
         rays.prepare(&vts_camera::Intrinsics::from_hfov(320, 240, 44.0), 320, 240);
         let mut blobs = [elbow_read_as_the_fingertip()];
