@@ -71,6 +71,13 @@ impl Gate {
         }
     }
 
+    /// Length of the gate's path, from the last estimate to the prediction, pixels: how far
+    /// the track's filter expects its hand to have moved.
+    pub fn path_px(&self) -> f32 {
+        let (a, b) = (self.last_px, self.predicted_px);
+        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+    }
+
     /// Distance from `p` to the gate's path, pixels.
     pub fn distance_px(&self, p: [f32; 2]) -> f32 {
         let (a, b) = (self.last_px, self.predicted_px);

@@ -11,7 +11,8 @@
 //! ignores missing samples) → [`segment`] (the paper's x-depth, or depth steps) →
 //! [`label`] (8-connected components) → [`reflectivity`] (wrapped surfaces out) →
 //! [`moments`] (centroid, area, orientation, fingertip, 3D) → per track
-//! ([`tracks`]: predict → [`assoc`] gate and match → update → retire → spawn → confirm) →
+//! ([`tracks`]: predict → lost hands at a region's other end → [`assoc`] gate and match →
+//! update → retire → spawn → confirm) →
 //! [`filter`] (the pointer: the paper's Kalman, One Euro, an IMM; the fingertip's depth
 //! with the sensor's noise) → [`touch`] (hover and touch planes) → [`screen`] → [`events`].
 //!

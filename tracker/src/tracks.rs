@@ -465,7 +465,7 @@ pub fn take_other_ends(
         };
         // A still track, its hand predicted there.
         let holds = |g: &Gate| {
-            let still = distance2_px(g.last_px, g.predicted_px).sqrt() * rays.mm_per_px(mm[2]);
+            let still = g.path_px() * rays.mm_per_px(mm[2]);
             still <= hop_mm && off_mm(g, px, mm[2]) <= hop_mm
         };
         if let Some(j) = (0..gates.len().min(MAX)).find(|&j| lost[j] && holds(&gates[j])) {
@@ -474,11 +474,6 @@ pub fn take_other_ends(
             (b.tip_px, b.tip_mm, b.tip_noise_mm) = (px, mm, noise);
         }
     }
-}
-
-/// Squared distance between two image points, px².
-fn distance2_px(a: [f32; 2], b: [f32; 2]) -> f32 {
-    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
 }
 
 /// The candidates the association matches: each blob's fingertip and image scale.
@@ -585,10 +580,16 @@ mod tests {
         Gate::new(px, to, &cfg.association, 0.0, true)
     }
 
-    /// The blobs' fingertips after [`take_other_ends`] with the hand's other end at `end`.
-    fn turned(gate: Gate, mut blobs: Vec<Blob>, end: [f32; 2]) -> Vec<[f32; 2]> {
+    /// Rays of a 320×240 image 44° across, as elbow-in-front's camera.
+    fn zcam_rays() -> PixelRays {
         let mut rays = PixelRays::default();
         rays.prepare(&vts_camera::Intrinsics::from_hfov(320, 240, 44.0), 320, 240);
+        rays
+    }
+
+    /// The blobs' fingertips after [`take_other_ends`] with the hand's other end at `end`.
+    fn turned(gate: Gate, mut blobs: Vec<Blob>, end: [f32; 2]) -> Vec<[f32; 2]> {
+        let rays = zcam_rays();
         take_other_ends(&[gate], &mut blobs, (&rays, 30.0), |_| {
             Some((end, [0.0, 0.0, 1240.0], 12.0))
         });
@@ -624,8 +625,7 @@ mod tests {
     #[test]
     fn a_blob_whose_fingertip_a_track_gates_is_not_turned_round() {
         let gate = confirmed_gate([141.0, 170.0], [141.0, 170.0]);
-        let mut rays = PixelRays::default();
-        rays.prepare(&vts_camera::Intrinsics::from_hfov(320, 240, 44.0), 320, 240);
+        let rays = zcam_rays();
         let mut blobs = [elbow_read_as_the_fingertip()];
         take_other_ends(&[gate], &mut blobs, (&rays, 30.0), |_| {
             panic!("the other end is looked for only when no track gates the fingertip")
