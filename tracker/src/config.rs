@@ -496,6 +496,13 @@ impl TrackerConfig {
                 positive("filter.calm_sigma", i.calm_sigma)?;
                 positive("filter.agile_sigma", i.agile_sigma)?;
                 positive("filter.measurement_var", i.measurement_var)?;
+                if i.scatter_window_frames > 10_000 {
+                    return Err(TrackerError::Config {
+                        key: "filter.scatter_window_frames",
+                        value: i.scatter_window_frames.to_string(),
+                        expected: "0 (fixed variance) to 10000 frames",
+                    });
+                }
                 if !(i.switch_prob > 0.0 && i.switch_prob < 0.5) {
                     return Err(TrackerError::Config {
                         key: "filter.switch_prob",

@@ -2,7 +2,7 @@
 //! machine's hysteresis, debounce and pre-push position; plane fitting; screen axes.
 
 use vts_tracker::filter::{
-    FilterConfig, ImmConfig, KalmanConfig, OneEuroConfig, PointFilter, ProcessNoise,
+    FilterConfig, Imm, ImmConfig, KalmanConfig, OneEuroConfig, PointFilter, ProcessNoise,
 };
 use vts_tracker::touch::{ScreenMap, TouchConfig, TouchStep, TouchTracker};
 use vts_tracker::{EventKind, Plane, TouchState};
@@ -134,6 +134,70 @@ fn the_imm_is_stiller_at_rest_and_quicker_on_a_jump_than_the_papers_kalman() {
         em < ek,
         "imm {em:.1} px vs kalman {ek:.1} px off after 4 frames"
     );
+}
+
+/// Runs an IMM over `input` for `n` frames; its positions and its learned variance.
+fn run_imm(cfg: ImmConfig, input: impl Fn(usize) -> [f32; 2], n: usize) -> (Vec<[f32; 2]>, f32) {
+    let mut f = Imm::new(cfg, input(0));
+    let p = (1..n)
+        .map(|i| {
+            f.predict(DT);
+            f.update(input(i));
+            let s = f.state();
+            [s[0], s[1]]
+        })
+        .collect();
+    (p, f.measurement_var())
+}
+
+#[test]
+fn the_imm_learns_a_still_hands_scatter_and_smooths_it_more() {
+    // Uniform noise of ±3.46 px: 2 px standard deviation per axis, variance 4 px².
+    let noisy = |i: usize| [100.0 + 3.464 * noise(i, 0), 50.0 + 3.464 * noise(i, 1)];
+    let fixed = ImmConfig {
+        scatter_window_frames: 0,
+        ..ImmConfig::default()
+    };
+    let (learned_p, learned_r) = run_imm(ImmConfig::default(), noisy, 300);
+    let (fixed_p, fixed_r) = run_imm(fixed, noisy, 300);
+    assert_eq!(fixed_r, 1.0, "a window of 0 keeps the configured variance");
+    assert!(
+        (learned_r - 4.0).abs() < 1.2,
+        "learned {learned_r:.2} px² for a scatter of 4 px²"
+    );
+    let (jl, jf) = (jitter(&learned_p[100..]), jitter(&fixed_p[100..]));
+    assert!(
+        jl < 0.8 * jf,
+        "jitter {jl:.3} px learned vs {jf:.3} px fixed"
+    );
+}
+
+#[test]
+fn the_imm_learns_nothing_from_a_clean_moving_hand_or_one_outlier() {
+    let cfg = ImmConfig::default();
+    // A hand circling 60 px across at one turn in 2 s, measured exactly: the calm model
+    // trails it by more than any scatter, and none of that is learned.
+    let circle = |i: usize| {
+        let a = i as f32 * DT * std::f32::consts::PI;
+        [160.0 + 30.0 * a.cos(), 120.0 + 30.0 * a.sin()]
+    };
+    let (_, r) = run_imm(cfg, circle, 200);
+    assert_eq!(r, cfg.measurement_var, "circling: {r} px²");
+    // Still and exact, but one frame 20 px off: it enters clipped.
+    let outlier = |i: usize| {
+        if i == 60 {
+            [120.0, 50.0]
+        } else {
+            [100.0, 50.0]
+        }
+    };
+    let (_, r) = run_imm(cfg, outlier, 62);
+    let most = cfg.measurement_var * (1.0 + 9.0 * 2.0 / cfg.scatter_window_frames as f32);
+    assert!(
+        r <= most,
+        "one outlier raised it to {r:.2} px² (at most {most:.2})"
+    );
+    assert!(r > cfg.measurement_var, "the outlier counted: {r} px²");
 }
 
 #[test]

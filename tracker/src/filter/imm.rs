@@ -9,6 +9,16 @@
 //! 3. model probabilities `μ_j ∝ Λ_j c_j`, with `Λ_j` the Gaussian likelihood of model j's
 //!    innovation (1 for a missed measurement);
 //! 4. the output is the mixture `x = Σ_j μ_j x_j`.
+//!
+//! The measurement variance `R` is each track's own: it starts at `measurement_var` and,
+//! while the calm model holds (`μ_calm ≥ 0.9`) and thinks the hand still (under 15 px/s),
+//! follows the calm model's innovations, `R ← R + (½|z − x⁻|² − P⁻_pos − R) / N` over
+//! `scatter_window_frames` N, each clipped at 3 σ, never below `measurement_var` (the
+//! adaptive `R` of Mehra 1970 and Sage & Husa 1969, held to rest). A fingertip read off a
+//! far, noisy hand scatters by pixels and one near the camera by a fraction of one: with
+//! one fixed `R` the far hand's pointer followed its scatter (the Zcam at 2.2–2.6 m, 1.9 px
+//! of jitter while still) or the near one lagged. A moving hand teaches it nothing: on a
+//! curve the calm model trails the hand by more than the reading scatters.
 
 use nalgebra::{Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
@@ -23,8 +33,15 @@ pub struct ImmConfig {
     pub calm_sigma: f32,
     /// Agile model's acceleration noise, px/s².
     pub agile_sigma: f32,
-    /// Measurement variance, px².
+    /// Least measurement variance, px²: the variance a track starts with, and the floor of
+    /// the one it learns (`scatter_window_frames`).
     pub measurement_var: f32,
+    /// Frames over which a track learns how much its own fingertip reading scatters while
+    /// the hand is calm (an exponential average of the calm model's innovations, less the
+    /// prediction's own variance); 0 keeps `measurement_var`. A fingertip read on a noisy
+    /// far hand scatters by 2–3 pixels (the Zcam at 2.2–2.6 m: the reading hops to the
+    /// palm's corner on a few frames in a hundred), one 1 m away by a fraction of a pixel.
+    pub scatter_window_frames: u32,
     /// Probability per frame of switching model.
     pub switch_prob: f32,
     /// Standard deviation of a new track's speed per axis, px/s.
@@ -41,6 +58,7 @@ impl Default for ImmConfig {
             calm_sigma: 5.0,
             agile_sigma: 10_000.0,
             measurement_var: 1.0,
+            scatter_window_frames: 30,
             switch_prob: 0.02,
             initial_speed_sd_px_s: 100.0,
             initial_agile_prob: 0.1,
@@ -56,7 +74,24 @@ pub struct Imm {
     mu: [f32; 2],
     switch: f32,
     min_prob: f32,
+    /// The configured (least) measurement variance, px².
+    r_floor: f32,
+    /// Weight of a frame in the learned variance (0: fixed).
+    r_rate: f32,
 }
+
+/// Probability of the calm model above which an innovation counts as measurement scatter.
+const CALM_FOR_SCATTER: f32 = 0.9;
+
+/// Fastest the calm model may think the hand moves for an innovation to count as
+/// measurement scatter, px/s (half a pixel a frame at 30 Hz): a hand moving on a curve
+/// leaves the calm model behind by more than its reading scatters.
+const STILL_FOR_SCATTER_PX_S: f32 = 15.0;
+
+/// Largest innovation, in standard deviations of its covariance, that enters the learned
+/// variance at its full size (larger ones enter clipped there, so one outlier frame does
+/// not throw it).
+const SCATTER_CLIP_SD: f32 = 3.0;
 
 fn likelihood(k: &CvKalman, z: [f32; 2]) -> f32 {
     // Before the update: the innovation and its covariance under the model's prediction.
@@ -99,6 +134,11 @@ impl Imm {
             mu: [1.0 - cfg.initial_agile_prob, cfg.initial_agile_prob],
             switch: cfg.switch_prob,
             min_prob: cfg.min_model_prob,
+            r_floor: r,
+            r_rate: match cfg.scatter_window_frames {
+                0 => 0.0,
+                n => 1.0 / n as f32,
+            },
         }
     }
 
@@ -137,6 +177,7 @@ impl Imm {
             likelihood(&self.models[0], z),
             likelihood(&self.models[1], z),
         ];
+        self.learn_scatter(z);
         for m in &mut self.models {
             m.update(z);
         }
@@ -148,6 +189,32 @@ impl Imm {
         // Keep either model alive, so the filter can always switch back.
         self.mu = [self.mu[0].clamp(self.min_prob, 1.0 - self.min_prob), 0.0];
         self.mu[1] = 1.0 - self.mu[0];
+    }
+
+    /// Learns the measurement variance from the calm model's innovation `z − x⁻` while the
+    /// hand is calm: its mean square per axis less the prediction's variance, clipped at
+    /// `SCATTER_CLIP_SD`, averaged over `scatter_window_frames`, never below the floor.
+    fn learn_scatter(&mut self, z: [f32; 2]) {
+        let calm = &self.models[0];
+        let speed = calm.x[2].hypot(calm.x[3]);
+        if self.r_rate == 0.0 || self.mu[0] < CALM_FOR_SCATTER || speed > STILL_FOR_SCATTER_PX_S {
+            return;
+        }
+        let p = 0.5 * (calm.p[(0, 0)] + calm.p[(1, 1)]);
+        let (y0, y1) = (z[0] - calm.x[0], z[1] - calm.x[1]);
+        let clip = SCATTER_CLIP_SD * SCATTER_CLIP_SD * (p + calm.r);
+        let e = (0.5 * (y0 * y0 + y1 * y1)).min(clip) - p;
+        let r = (calm.r + self.r_rate * (e - calm.r)).max(self.r_floor);
+        if r.is_finite() {
+            for m in &mut self.models {
+                m.r = r;
+            }
+        }
+    }
+
+    /// The learned measurement variance, px².
+    pub fn measurement_var(&self) -> f32 {
+        self.models[0].r
     }
 
     /// The combined state `(x, y, dx, dy)`.
