@@ -496,6 +496,15 @@ impl TrackerConfig {
                 positive("filter.calm_sigma", i.calm_sigma)?;
                 positive("filter.agile_sigma", i.agile_sigma)?;
                 positive("filter.measurement_var", i.measurement_var)?;
+                if !(i.scatter_calm_prob > 0.0 && i.scatter_calm_prob < 1.0) {
+                    return Err(TrackerError::Config {
+                        key: "filter.scatter_calm_prob",
+                        value: i.scatter_calm_prob.to_string(),
+                        expected: "more than 0 and under 1",
+                    });
+                }
+                positive("filter.scatter_still_px_s", i.scatter_still_px_s)?;
+                positive("filter.scatter_clip_sd", i.scatter_clip_sd)?;
                 if i.scatter_window_frames > 10_000 {
                     return Err(TrackerError::Config {
                         key: "filter.scatter_window_frames",

@@ -201,6 +201,31 @@ fn the_imm_learns_nothing_from_a_clean_moving_hand_or_one_outlier() {
 }
 
 #[test]
+fn the_imms_scatter_settings_out_of_range_are_refused_by_key() {
+    let bad: [(&str, fn(&mut ImmConfig)); 4] = [
+        ("filter.scatter_window_frames", |c| {
+            c.scatter_window_frames = 20_000
+        }),
+        ("filter.scatter_calm_prob", |c| c.scatter_calm_prob = 1.0),
+        ("filter.scatter_still_px_s", |c| c.scatter_still_px_s = -1.0),
+        ("filter.scatter_clip_sd", |c| c.scatter_clip_sd = f32::NAN),
+    ];
+    for (key, spoil) in bad {
+        let mut imm = ImmConfig::default();
+        spoil(&mut imm);
+        let cfg = vts_tracker::TrackerConfig {
+            filter: FilterConfig::Imm(imm),
+            ..Default::default()
+        };
+        match cfg.validate() {
+            Err(vts_tracker::TrackerError::Config { key: k, .. }) => assert_eq!(k, key),
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+    assert!(vts_tracker::TrackerConfig::default().validate().is_ok());
+}
+
+#[test]
 fn one_euro_smooths_at_rest_and_opens_with_speed() {
     let cfg = FilterConfig::OneEuro(OneEuroConfig::default());
     let noisy = |i: usize| [100.0 + noise(i, 0), 50.0 + noise(i, 1)];

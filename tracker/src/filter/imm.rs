@@ -11,13 +11,17 @@
 //! 4. the output is the mixture `x = Σ_j μ_j x_j`.
 //!
 //! The measurement variance `R` is each track's own: it starts at `measurement_var` and,
-//! while the calm model holds (`μ_calm ≥ 0.9`) and thinks the hand still (under 15 px/s),
-//! follows the calm model's innovations, `R ← R + (½|z − x⁻|² − P⁻_pos − R) / N` over
-//! `scatter_window_frames` N, each clipped at 3 σ, never below `measurement_var` (the
+//! while the calm model holds (`μ_calm ≥ scatter_calm_prob`, 0.9) and thinks the hand still
+//! (under `scatter_still_px_s`, 15 px/s), follows the calm model's innovations,
+//! `R ← R + (½|z − x⁻|² − P⁻_pos − R) / N` over `scatter_window_frames` N, each clipped at
+//! `scatter_clip_sd` (3) σ, never below `measurement_var` (the
 //! adaptive `R` of Mehra 1970 and Sage & Husa 1969, held to rest). A fingertip read off a
-//! far, noisy hand scatters by pixels and one near the camera by a fraction of one: with
-//! one fixed `R` the far hand's pointer followed its scatter (the Zcam at 2.2–2.6 m, 1.9 px
-//! of jitter while still) or the near one lagged. A moving hand teaches it nothing: on a
+//! far, noisy hand scatters by pixels, mostly as hops to the palm's corner on a few frames
+//! in a hundred, and one near the camera by a fraction of one: with one fixed `R` the far
+//! hand's pointer followed its scatter (the Zcam at 2.2–2.6 m, 1.9 px of jitter while
+//! still) or the near one lagged. Learned, `R` settles at 2–3 px² on far-dark-skin's hand at
+//! 2.6 m and at 1.0–1.3 px² on the near scenarios, where the frame a hand starts to move,
+//! still counted as scatter, raises it a little. A moving hand teaches it nothing: on a
 //! curve the calm model trails the hand by more than the reading scatters.
 
 use nalgebra::{Matrix4, Vector4};
@@ -42,6 +46,17 @@ pub struct ImmConfig {
     /// far hand scatters by 2–3 pixels (the Zcam at 2.2–2.6 m: the reading hops to the
     /// palm's corner on a few frames in a hundred), one 1 m away by a fraction of a pixel.
     pub scatter_window_frames: u32,
+    /// Least probability of the calm model for a frame's innovation to count as the
+    /// reading's scatter.
+    pub scatter_calm_prob: f32,
+    /// Fastest the calm model may think the hand moves for a frame's innovation to count as
+    /// the reading's scatter, px/s (15: half a pixel a frame at 30 Hz): a hand moving on a
+    /// curve leaves the calm model behind by more than its reading scatters.
+    pub scatter_still_px_s: f32,
+    /// Largest innovation, in standard deviations of its covariance, that counts at its
+    /// full size (a larger one counts as this large, so one outlier frame does not throw
+    /// the learned variance).
+    pub scatter_clip_sd: f32,
     /// Probability per frame of switching model.
     pub switch_prob: f32,
     /// Standard deviation of a new track's speed per axis, px/s.
@@ -59,6 +74,9 @@ impl Default for ImmConfig {
             agile_sigma: 10_000.0,
             measurement_var: 1.0,
             scatter_window_frames: 30,
+            scatter_calm_prob: 0.9,
+            scatter_still_px_s: 15.0,
+            scatter_clip_sd: 3.0,
             switch_prob: 0.02,
             initial_speed_sd_px_s: 100.0,
             initial_agile_prob: 0.1,
@@ -78,20 +96,11 @@ pub struct Imm {
     r_floor: f32,
     /// Weight of a frame in the learned variance (0: fixed).
     r_rate: f32,
+    /// When a frame's innovation counts: `scatter_calm_prob`, `scatter_still_px_s`.
+    scatter_calm: (f32, f32),
+    /// `scatter_clip_sd`.
+    clip_sd: f32,
 }
-
-/// Probability of the calm model above which an innovation counts as measurement scatter.
-const CALM_FOR_SCATTER: f32 = 0.9;
-
-/// Fastest the calm model may think the hand moves for an innovation to count as
-/// measurement scatter, px/s (half a pixel a frame at 30 Hz): a hand moving on a curve
-/// leaves the calm model behind by more than its reading scatters.
-const STILL_FOR_SCATTER_PX_S: f32 = 15.0;
-
-/// Largest innovation, in standard deviations of its covariance, that enters the learned
-/// variance at its full size (larger ones enter clipped there, so one outlier frame does
-/// not throw it).
-const SCATTER_CLIP_SD: f32 = 3.0;
 
 fn likelihood(k: &CvKalman, z: [f32; 2]) -> f32 {
     // Before the update: the innovation and its covariance under the model's prediction.
@@ -139,6 +148,8 @@ impl Imm {
                 0 => 0.0,
                 n => 1.0 / n as f32,
             },
+            scatter_calm: (cfg.scatter_calm_prob, cfg.scatter_still_px_s),
+            clip_sd: cfg.scatter_clip_sd,
         }
     }
 
@@ -193,16 +204,17 @@ impl Imm {
 
     /// Learns the measurement variance from the calm model's innovation `z − x⁻` while the
     /// hand is calm: its mean square per axis less the prediction's variance, clipped at
-    /// `SCATTER_CLIP_SD`, averaged over `scatter_window_frames`, never below the floor.
+    /// `scatter_clip_sd`, averaged over `scatter_window_frames`, never below the floor.
     fn learn_scatter(&mut self, z: [f32; 2]) {
         let calm = &self.models[0];
         let speed = calm.x[2].hypot(calm.x[3]);
-        if self.r_rate == 0.0 || self.mu[0] < CALM_FOR_SCATTER || speed > STILL_FOR_SCATTER_PX_S {
+        let (least_calm, still_px_s) = self.scatter_calm;
+        if self.r_rate == 0.0 || self.mu[0] < least_calm || speed > still_px_s {
             return;
         }
         let p = 0.5 * (calm.p[(0, 0)] + calm.p[(1, 1)]);
         let (y0, y1) = (z[0] - calm.x[0], z[1] - calm.x[1]);
-        let clip = SCATTER_CLIP_SD * SCATTER_CLIP_SD * (p + calm.r);
+        let clip = self.clip_sd * self.clip_sd * (p + calm.r);
         let e = (0.5 * (y0 * y0 + y1 * y1)).min(clip) - p;
         let r = (calm.r + self.r_rate * (e - calm.r)).max(self.r_floor);
         if r.is_finite() {
