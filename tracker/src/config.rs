@@ -184,6 +184,19 @@ fn fraction(key: &'static str, v: f32) -> Result<(), TrackerError> {
     }
 }
 
+/// A probability that must leave room for its alternative: more than 0 and under 1.
+fn open_probability(key: &'static str, v: f32) -> Result<(), TrackerError> {
+    if v > 0.0 && v < 1.0 {
+        Ok(())
+    } else {
+        Err(TrackerError::Config {
+            key,
+            value: v.to_string(),
+            expected: "more than 0 and under 1",
+        })
+    }
+}
+
 impl TrackerConfig {
     /// The paper's configuration (Ahn et al. 2009): x-depth segmentation and the
     /// constant-velocity Kalman filter, otherwise the defaults.
@@ -479,13 +492,7 @@ impl TrackerConfig {
             }
             FilterConfig::Imm(i) => {
                 positive("filter.initial_speed_sd_px_s", i.initial_speed_sd_px_s)?;
-                if !(i.initial_agile_prob > 0.0 && i.initial_agile_prob < 1.0) {
-                    return Err(TrackerError::Config {
-                        key: "filter.initial_agile_prob",
-                        value: i.initial_agile_prob.to_string(),
-                        expected: "more than 0 and under 1",
-                    });
-                }
+                open_probability("filter.initial_agile_prob", i.initial_agile_prob)?;
                 if !(i.min_model_prob > 0.0 && i.min_model_prob < 0.5) {
                     return Err(TrackerError::Config {
                         key: "filter.min_model_prob",
@@ -496,13 +503,7 @@ impl TrackerConfig {
                 positive("filter.calm_sigma", i.calm_sigma)?;
                 positive("filter.agile_sigma", i.agile_sigma)?;
                 positive("filter.measurement_var", i.measurement_var)?;
-                if !(i.scatter_calm_prob > 0.0 && i.scatter_calm_prob < 1.0) {
-                    return Err(TrackerError::Config {
-                        key: "filter.scatter_calm_prob",
-                        value: i.scatter_calm_prob.to_string(),
-                        expected: "more than 0 and under 1",
-                    });
-                }
+                open_probability("filter.scatter_calm_prob", i.scatter_calm_prob)?;
                 positive("filter.scatter_still_px_s", i.scatter_still_px_s)?;
                 positive("filter.scatter_clip_sd", i.scatter_clip_sd)?;
                 if i.scatter_window_frames > 10_000 {

@@ -200,9 +200,12 @@ fn the_imm_learns_nothing_from_a_clean_moving_hand_or_one_outlier() {
     assert!(r > cfg.measurement_var, "the outlier counted: {r} px²");
 }
 
+/// A setting's key and how to spoil it.
+type Spoiled = (&'static str, fn(&mut ImmConfig));
+
 #[test]
 fn the_imms_scatter_settings_out_of_range_are_refused_by_key() {
-    let bad: [(&str, fn(&mut ImmConfig)); 4] = [
+    let bad: [Spoiled; 4] = [
         ("filter.scatter_window_frames", |c| {
             c.scatter_window_frames = 20_000
         }),
