@@ -10,7 +10,8 @@
 //! [`keying`] (depth window, ROI) → [`median`] (3×3 / 5×5,
 //! ignores missing samples) → [`segment`] (the paper's x-depth, or depth steps) →
 //! [`label`] (8-connected components) → [`reflectivity`] (wrapped surfaces out) →
-//! [`moments`] (centroid, area, orientation, fingertip, 3D) → per track
+//! [`moments`] (centroid, area, orientation, fingertip, 3D) → [`raw_tip`] (a far
+//! fingertip the median erased, read on the raw depth) → per track
 //! ([`tracks`]: predict → lost hands at a region's other end → [`assoc`] gate and match →
 //! update → retire → spawn → confirm) →
 //! [`filter`] (the pointer: the paper's Kalman, One Euro, an IMM; the fingertip's depth
@@ -47,6 +48,7 @@ pub mod median;
 pub mod moments;
 pub mod noise;
 pub mod plane;
+pub mod raw_tip;
 pub mod reflectivity;
 pub mod screen;
 pub mod segment;

@@ -56,7 +56,7 @@ pub enum TipCriterion {
 impl TipCriterion {
     /// The criterion's value at `p` (camera frame, mm): smaller is more the fingertip.
     #[inline]
-    fn value(&self, touch: &Plane, p: [f32; 3]) -> f32 {
+    pub(crate) fn value(&self, touch: &Plane, p: [f32; 3]) -> f32 {
         match *self {
             Self::NearestPlane => touch.signed_distance(p),
             Self::FarthestFrom(w) => -distance2(p, w).sqrt(),
@@ -69,7 +69,7 @@ impl TipCriterion {
 
     /// The criterion without its restriction to some points: the value its fingertip's
     /// apex is read in.
-    fn unrestricted(&self) -> Self {
+    pub(crate) fn unrestricted(&self) -> Self {
         match *self {
             Self::NearestPlaneBeyond(..) => Self::NearestPlane,
             other => other,

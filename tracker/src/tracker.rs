@@ -19,6 +19,7 @@ use crate::label::Labeller;
 use crate::median::Median;
 use crate::moments::{measure, other_end, Blob, TipCriterion};
 use crate::noise::DepthNoise;
+use crate::raw_tip::{self, RawImages};
 use crate::reflectivity::Reflectivity;
 use crate::screen::ScreenMap;
 use crate::segment::{DepthStep, SegmentMethod, SegmentStats, SurfaceBand, XDepth};
@@ -322,6 +323,19 @@ impl Tracker {
             if self.cfg.segmentation == SegmentMethod::DepthStep {
                 b.far_end_of = s.depth_step.far_end_of(c.value);
             }
+            // Where the median erased the fingertip, it is read again on the raw depth.
+            let raw = RawImages {
+                labels: (s.labeller.labels(), i as u32 + 1),
+                raw: &s.decoded,
+                rays: &self.rays,
+                touch: &self.cfg.touch.touch,
+            };
+            let sigma = s.noise.sigma_at(amplitude, w, b.tip_px);
+            let (across, step) = (
+                2 * self.cfg.median.radius() + 1,
+                self.cfg.depth_step.step_mm,
+            );
+            raw_tip::refine(&mut b, tip, &raw, across, (sigma, step));
             b.tip_noise_mm =
                 self.cfg.median.noise_factor() * s.noise.sigma_at(amplitude, w, b.tip_px);
             s.blobs.push(b);
