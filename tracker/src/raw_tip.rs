@@ -16,11 +16,14 @@
 //! median left by the block's own noise (half a raw sample's σ): the best of many noisy
 //! blocks is better by chance, and a margin of its noise keeps most of those out.
 //!
-//! Only the fingertip's position moves; its depth stays the median's. The best block's
-//! depth is the least of many noisy means, biased toward the camera: read as the
-//! fingertip's depth it fired touches 3 frames early and a second one on the way out
-//! (tall-user-far, seed 2; measured 2026-12-25). Frames without amplitude (no noise
-//! measured) are not refined.
+//! The block's depth is the fingertip's only when the block reaches outside the region,
+//! onto what the median erased: on the 42 frames of the four far scenarios (3 seeds each)
+//! where such a block moved the fingertip, the median's depth lay 26 mm behind the truth
+//! and the block's 12 mm before it (medians). A block wholly inside the region is the
+//! least of the hand's own noisy means, biased toward the camera by as much as the
+//! median's is behind (28 frames: 13 mm behind, 15 mm before): it moves the position only. Its depth as well
+//! fired tall-user-far's touches 3 frames early and a second one on the way out (seed 2,
+//! measured 2026-12-25). Frames without amplitude (no noise measured) are not refined.
 
 use crate::geometry::{distance2, PixelRays};
 use crate::image::{DepthImage, Image};
@@ -84,7 +87,8 @@ fn block_mean(raw: &DepthImage, x: usize, y: usize, coherent_mm: f32) -> Option<
 /// fingertip at its depth (`median_px` across): see the module doc. `sigma_mm` is one raw
 /// sample's noise at the fingertip (0: unknown, nothing done), `step_mm` the
 /// segmentation's depth step. Returns whether the fingertip moved: `b.tip_px` is then the
-/// block's centre and `b.tip_mm` its point at the depth `b` had.
+/// block's centre and `b.tip_mm` its point, at the block's mean depth when the block
+/// reaches outside the region and at the depth `b` had when it lies inside.
 pub fn refine(
     b: &mut Blob,
     tip: TipCriterion,
@@ -126,15 +130,21 @@ pub fn refine(
             }
             let value = tip.value(touch, p);
             if value < best {
-                (best, found) = (value, Some([u, v]));
+                let inside = [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)]
+                    .iter()
+                    .all(|&(bx, by)| labels.get(bx, by) == Some(&label));
+                (best, found) = (value, Some(([u, v], z, inside)));
             }
         }
     }
-    let Some(px) = found else {
+    let Some((px, z, inside)) = found else {
         return false;
     };
+    // A block wholly inside the region is the best of the hand's own noisy samples, its
+    // depth biased toward the camera; one reaching outside is what the median erased.
+    let z = if inside { b.tip_mm[2] } else { z };
     b.tip_px = px;
-    b.tip_mm = rays.point_at_mm(px[0], px[1], b.tip_mm[2]);
+    b.tip_mm = rays.point_at_mm(px[0], px[1], z);
     true
 }
 
@@ -220,10 +230,17 @@ mod tests {
         let (moved, b) = scene.refined(10.0);
         assert!(moved);
         assert_eq!(b.tip_px, [131.5, 100.5]);
-        // Its depth stays the median's: the best block's is biased toward the camera.
-        assert_eq!(b.tip_mm[2], 2250.0);
-        let on_ray = scene.rays.point_at_mm(131.5, 100.5, 2250.0);
-        assert_eq!(b.tip_mm, on_ray);
+        assert_eq!(b.tip_mm, scene.rays.point_at_mm(131.5, 100.5, 2170.0));
+    }
+
+    #[test]
+    fn a_block_inside_the_region_moves_the_fingertip_but_not_its_depth() {
+        // The least of the hand's own noisy blocks is biased toward the camera.
+        let scene = Scene::new(2250).raw_at(127..=128, [100, 101], 2200);
+        let (moved, b) = scene.refined(10.0);
+        assert!(moved);
+        assert_eq!(b.tip_px, [127.5, 100.5]);
+        assert_eq!(b.tip_mm, scene.rays.point_at_mm(127.5, 100.5, 2250.0));
     }
 
     #[test]
