@@ -21,9 +21,10 @@
 //! where such a block moved the fingertip, the median's depth lay 26 mm behind the truth
 //! and the block's 12 mm before it (medians). A block wholly inside the region is the
 //! least of the hand's own noisy means, biased toward the camera by as much as the
-//! median's is behind (28 frames: 13 mm behind, 15 mm before): it moves the position only. Its depth as well
-//! fired tall-user-far's touches 3 frames early and a second one on the way out (seed 2,
-//! measured 2026-12-25). Frames without amplitude (no noise measured) are not refined.
+//! median's is behind (28 frames: 13 mm behind, 15 mm before): it moves the position
+//! only. Its depth as well fired tall-user-far's touches 3 frames early and a second one
+//! on the way out (seed 2, measured 2026-12-25). Frames without amplitude (no noise
+//! measured) are not refined.
 
 use crate::geometry::{distance2, PixelRays};
 use crate::image::{DepthImage, Image};
