@@ -3,7 +3,9 @@
 //! The frame is `scenarios/two-hands.toml` at t = 1.5 s (both hands between the planes),
 //! rendered by the physical sensor model at 320×240 and again at 640×480 (the same camera
 //! at twice the resolution). References in the same run: the plain per-pixel median and the
-//! breadth-first labeller.
+//! breadth-first labeller. `pipeline_far_hover_320x240` is `scenarios/far-hover.toml` at
+//! t = 2 s, a hand hovering 2.2 m away with its finger pointing sideways, where the
+//! fingertip the median erased is read again on the raw depth ([`vts_tracker::raw_tip`]).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -21,9 +23,19 @@ use vts_tracker::segment::{DepthStep, XDepth};
 use vts_tracker::{Tracker, TrackerConfig};
 
 const SCENARIO: &str = include_str!("../scenarios/two-hands.toml");
+const FAR_HOVER: &str = include_str!("../scenarios/far-hover.toml");
 
 fn frame(scale: u32) -> (DepthFrame, vts_camera::Intrinsics, Scenario) {
-    let sc = Scenario::parse(SCENARIO, "two-hands.toml").expect("scenario");
+    frame_of((SCENARIO, "two-hands.toml"), scale, 45)
+}
+
+/// Frame `index` of a scenario (its text and name), the camera `scale` times its size.
+fn frame_of(
+    (text, name): (&str, &str),
+    scale: u32,
+    index: u64,
+) -> (DepthFrame, vts_camera::Intrinsics, Scenario) {
+    let sc = Scenario::parse(text, name).expect("scenario");
     let mut cfg = sc.sim_config(1).expect("config");
     if scale != 1 {
         let p = &mut cfg.profile;
@@ -33,8 +45,22 @@ fn frame(scale: u32) -> (DepthFrame, vts_camera::Intrinsics, Scenario) {
     }
     let k = cfg.profile.intrinsics;
     let mut sim = Simulator::new(cfg).expect("sim");
-    let (f, _) = sim.render(45).expect("render");
+    let (f, _) = sim.render(index).expect("render");
     (f, k, sc)
+}
+
+/// The whole pipeline on a far hand: the fingertip read again on the raw depth.
+fn bench_far(c: &mut Criterion) {
+    let (f, k, sc) = frame_of((FAR_HOVER, "far-hover.toml"), 1, 60);
+    let (w, h) = (f.width(), f.height());
+    let cfg = with_planes(&TrackerConfig::default(), &sc.planes());
+    let mut t = Tracker::new(cfg, k, w, h).expect("tracker");
+    t.process(&f).expect("process");
+    let hands = t.process(&f).expect("process").hands.len();
+    assert_eq!(hands, 1, "the far benchmark frame must show its hand");
+    c.bench_function(&format!("pipeline_far_hover_{w}x{h}"), |b| {
+        b.iter(|| black_box(t.process(black_box(&f)).expect("process").hands.len()))
+    });
 }
 
 fn bench(c: &mut Criterion) {
@@ -155,5 +181,5 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, bench_far);
 criterion_main!(benches);

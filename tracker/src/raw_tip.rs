@@ -109,8 +109,12 @@ pub fn refine(
     let reach_px = (FINGER_MM / rays.mm_per_px(b.tip_mm[2])).ceil() as i64;
     let (w, h) = (raw.width() as i64, raw.height() as i64);
     let (cx, cy) = (b.tip_px[0].round() as i64, b.tip_px[1].round() as i64);
-    let (x0, x1) = ((cx - reach_px).max(0), (cx + reach_px).min(w - 2));
-    let (y0, y1) = ((cy - reach_px).max(0), (cy + reach_px).min(h - 2));
+    // Blocks touching the region lie within its box grown by 2 pixels (a block is 2 wide).
+    let [bx0, by0, bx1, by1] = b.bbox_px.map(i64::from);
+    let x0 = (cx - reach_px).max(bx0 - 2).max(0);
+    let x1 = (cx + reach_px).min(bx1 + 1).min(w - 2);
+    let y0 = (cy - reach_px).max(by0 - 2).max(0);
+    let y1 = (cy + reach_px).min(by1 + 1).min(h - 2);
     let unrestricted = tip.unrestricted();
     let mut best = unrestricted.value(touch, b.tip_mm) - 0.5 * sigma_mm;
     let (nearest, farthest) = (b.nearest_mm as f32 - FINGER_MM, b.tip_mm[2] + step_mm);
@@ -205,6 +209,7 @@ mod tests {
                 tip_px,
                 tip_mm: self.rays.point_at_mm(tip_px[0], tip_px[1], self.z as f32),
                 nearest_mm: self.z,
+                bbox_px: [120, 95, 130, 110],
                 ..Blob::default()
             };
             let images = RawImages {
