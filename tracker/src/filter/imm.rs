@@ -96,8 +96,11 @@ pub struct Imm {
     r_floor: f32,
     /// Weight of a frame in the learned variance (0: fixed).
     r_rate: f32,
-    /// When a frame's innovation counts: `scatter_calm_prob`, `scatter_still_px_s`.
-    scatter_calm: (f32, f32),
+    /// `scatter_calm_prob`: the least calm-model probability at which a frame's innovation
+    /// counts.
+    least_calm_prob: f32,
+    /// `scatter_still_px_s`: the most speed, px/s, at which it counts.
+    still_px_s: f32,
     /// `scatter_clip_sd`.
     clip_sd: f32,
 }
@@ -148,7 +151,8 @@ impl Imm {
                 0 => 0.0,
                 n => 1.0 / n as f32,
             },
-            scatter_calm: (cfg.scatter_calm_prob, cfg.scatter_still_px_s),
+            least_calm_prob: cfg.scatter_calm_prob,
+            still_px_s: cfg.scatter_still_px_s,
             clip_sd: cfg.scatter_clip_sd,
         }
     }
@@ -208,8 +212,7 @@ impl Imm {
     fn learn_scatter(&mut self, z: [f32; 2]) {
         let calm = &self.models[0];
         let speed = calm.x[2].hypot(calm.x[3]);
-        let (least_calm, still_px_s) = self.scatter_calm;
-        if self.r_rate == 0.0 || self.mu[0] < least_calm || speed > still_px_s {
+        if self.r_rate == 0.0 || self.mu[0] < self.least_calm_prob || speed > self.still_px_s {
             return;
         }
         let p = 0.5 * (calm.p[(0, 0)] + calm.p[(1, 1)]);
