@@ -58,11 +58,15 @@ pub fn median_erases_fingertip(rays: &PixelRays, median_px: usize, z_mm: f32) ->
     median_px > 1 && median_px as f32 * rays.mm_per_px(z_mm) > FINGERTIP_MM
 }
 
+/// The four pixels of the 2×2 block whose top left is `(x, y)`.
+fn block_pixels(x: usize, y: usize) -> [(usize, usize); 4] {
+    [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)]
+}
+
 /// Whether the 2×2 block at `(x, y)` has a pixel in region `label` or 4-adjacent to it.
 fn touches_region(labels: &Image<u32>, label: u32, x: usize, y: usize) -> bool {
-    let block = [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)];
     let near = [(0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)];
-    block.iter().any(|&(bx, by)| {
+    block_pixels(x, y).iter().any(|&(bx, by)| {
         near.iter().any(|&(dx, dy)| {
             let (nx, ny) = (bx.checked_add_signed(dx), by.checked_add_signed(dy));
             nx.zip(ny)
@@ -135,7 +139,7 @@ pub fn refine(
             }
             let value = tip.value(touch, p);
             if value < best {
-                let inside = [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)]
+                let inside = block_pixels(x, y)
                     .iter()
                     .all(|&(bx, by)| labels.get(bx, by) == Some(&label));
                 (best, found) = (value, Some(([u, v], z, inside)));
@@ -159,8 +163,8 @@ mod tests {
     use vts_camera::Intrinsics;
 
     /// The zcam's image (320×240, 44° across): a palm, label 1, of columns 120–130 and rows
-    /// 95–110 at `z` mm in both images, the room 200 mm behind it in the raw one, then
-    /// `raw_extra` written into the raw depth.
+    /// 95–110 at `z` mm in the raw depth, the room 200 mm behind it around; what the test
+    /// adds is written into the raw depth with [`Scene::raw_at`].
     struct Scene {
         labels: Image<u32>,
         raw: DepthImage,
