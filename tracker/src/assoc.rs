@@ -51,6 +51,8 @@ pub struct Gate {
     pub radius_mm: f32,
     /// Confirmed tracks are matched before tentative ones.
     pub confirmed: bool,
+    /// The area of the region the track's fingertip was last read on, pixels (0: none).
+    pub last_area_px: u32,
 }
 
 impl Gate {
@@ -68,6 +70,7 @@ impl Gate {
             predicted_px,
             radius_mm: cfg.gate_mm + cfg.gate_growth_mm_per_s * lost_s,
             confirmed,
+            last_area_px: 0,
         }
     }
 

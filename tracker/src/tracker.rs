@@ -356,12 +356,23 @@ impl Tracker {
         let (touch, band) = (&self.cfg.touch.touch, self.cfg.tip_band_mm);
         let components = s.labeller.components();
         let hop = (rays, self.cfg.association.tip_hop_mm);
+        let segmentation = self.cfg.segmentation;
         tracks::take_other_ends(gates, &mut s.blobs, hop, |b| {
             let c = components.get((b.label as usize).checked_sub(1)?)?;
             let images = (s.labeller.labels(), &s.filtered);
             let (px, mm) = other_end(b, c, images, rays, touch, band)?;
             let noise = noise_factor * s.noise.sigma_at(frame.amplitude(), width, px);
-            Some((px, mm, noise))
+            let seed = match segmentation {
+                SegmentMethod::DepthStep => s.depth_step.seed(b.hand),
+                _ => None,
+            };
+            let seed_px = seed.map(|p| [(p as usize % width) as f32, (p as usize / width) as f32]);
+            Some(tracks::OtherEnd {
+                px,
+                mm,
+                noise_mm: noise,
+                seed_px,
+            })
         });
     }
 

@@ -166,6 +166,7 @@ impl Tracks {
                 tr.lost_s,
                 tr.confirmed,
             );
+            g.last_area_px = tr.tip_offset_area_px;
         }
         self.list.len().min(MAX)
     }
@@ -424,54 +425,85 @@ fn in_box(bbox: [u32; 4], margin: f32, p: [f32; 2]) -> bool {
     p[0] >= x0 - margin && p[0] <= x1 + margin && p[1] >= y0 - margin && p[1] <= y1 + margin
 }
 
+/// A region's other end, as `take_other_ends` is given it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OtherEnd {
+    /// The fingertip there, pixels.
+    pub px: [f32; 2],
+    /// The fingertip there, camera frame, mm.
+    pub mm: [f32; 3],
+    /// Its depth noise, as [`Blob::tip_noise_mm`], mm.
+    pub noise_mm: f32,
+    /// The pixel the region was grown from (its nearest sample), if known.
+    pub seed_px: Option<[f32; 2]>,
+}
+
 /// Reads a blob's fingertip at its region's other end for a confirmed track that lost its
-/// hand there: when the blob's fingertip lies outside every confirmed track's gate, and
-/// its other end (`other_end`: pixels, camera-frame mm, its noise as
-/// [`Blob::tip_noise_mm`]) lies within `hop_mm` of where one of them, moving less than
-/// `hop_mm` a frame and with no blob's fingertip in its gate, predicts its hand. The
+/// hand there, when that end lies within `hop_mm` of where the track predicts its hand. The
 /// fingertip was read at the wrong end of one region: a forearm raised with its hand close
-/// in front of the body bends the elbow toward the camera, and a short forearm's region,
-/// grown from the elbow (its nearest point), takes in the hand it goes on to. Where the hand
-/// ramps into the body through mixed pixels the region looks cut, so the elbow looks like
-/// its distal end (elbow-in-front). Held to a still hand and to the hop: near a moving hand, or
-/// farther off, the region's other end is as likely where its extent cut it (far-hover's
-/// raised forearm, tap-grid's wrist).
+/// in front of the body bends the elbow toward the camera, and where the hand ramps into
+/// the body through mixed pixels the region looks cut there, so the elbow looks like its
+/// distal end (elbow-in-front). Two cases:
+/// - the track is still (moving less than `hop_mm` a frame) and no blob's fingertip lies in
+///   its gate: a short forearm's region, grown from the elbow (its nearest point), took in
+///   the hand it goes on to;
+/// - the blob's region more than doubled (`HOP_AREA_RATIO`) since the track's last one, its
+///   fingertip lies beyond the hop, and the region was grown from its other end (its seed,
+///   the nearest sample, within `hop_mm` of it): grown from the hand, the region took in the
+///   forearm, and the fingertip was read at the forearm's end. Moving or not: the hand
+///   decelerates as it comes to rest there.
+///
+/// Otherwise the region's other end is as likely where its extent cut it: near a moving hand
+/// in a region grown from elsewhere (far-hover's raised forearm grown from its elbow, its
+/// other end the wrist 70 mm behind the fingertip), or farther off (tap-grid's wrist).
 pub fn take_other_ends(
     gates: &[Gate],
     blobs: &mut [Blob],
     (rays, hop_mm): (&PixelRays, f32),
-    mut other_end: impl FnMut(&Blob) -> Option<([f32; 2], [f32; 3], f32)>,
+    mut other_end: impl FnMut(&Blob) -> Option<OtherEnd>,
 ) {
     let off_mm =
         |g: &Gate, px: [f32; 2], z_mm: f32| g.distance_px(px) * rays.mm_per_px(z_mm.max(1.0));
     let n = blobs.len().min(MAX);
-    // The confirmed tracks with no blob's fingertip in their gates: most frames none, and no
-    // other end is looked for.
+    // A blob whose region more than doubled since the track's last one, its fingertip beyond
+    // the hop: the region took in something, and may have its fingertip at the wrong end.
+    let grew_off = |g: &Gate, o: &Blob| {
+        o.area_px as f32 > HOP_AREA_RATIO * g.last_area_px as f32
+            && off_mm(g, o.tip_px, o.tip_mm[2]) > hop_mm
+    };
+    let in_gate = |g: &Gate, o: &Blob| {
+        g.confirmed && off_mm(g, o.tip_px, o.tip_mm[2]) <= g.radius_mm && !grew_off(g, o)
+    };
+    // The confirmed tracks with no blob's fingertip in their gates (but for one that grew):
+    // most frames none, and no other end is looked for.
     let mut lost = [false; MAX];
     for (l, g) in lost.iter_mut().zip(gates) {
-        *l = g.confirmed
-            && (blobs[..n].iter()).all(|o| off_mm(g, o.tip_px, o.tip_mm[2]) > g.radius_mm);
+        *l = g.confirmed && !(blobs[..n].iter()).any(|o| in_gate(g, o));
     }
     for i in 0..n {
         if !lost.contains(&true) {
             return;
         }
         let b = &blobs[i];
-        if (gates.iter()).any(|g| g.confirmed && off_mm(g, b.tip_px, b.tip_mm[2]) <= g.radius_mm) {
+        if gates.iter().any(|g| in_gate(g, b)) {
             continue;
         }
-        let Some((px, mm, noise)) = other_end(b) else {
+        let Some(end) = other_end(b) else {
             continue;
         };
-        // A still track, its hand predicted there.
+        let mm_per_px = rays.mm_per_px(end.mm[2]);
+        let grown_there = end
+            .seed_px
+            .is_some_and(|s| (s[0] - end.px[0]).hypot(s[1] - end.px[1]) * mm_per_px <= hop_mm);
         let holds = |g: &Gate| {
-            let still = g.path_px() * rays.mm_per_px(mm[2]);
-            still <= hop_mm && off_mm(g, px, mm[2]) <= hop_mm
+            let still = g.path_px() * mm_per_px <= hop_mm;
+            let took_in_arm = grew_off(g, b) && grown_there;
+            (still || took_in_arm) && off_mm(g, end.px, end.mm[2]) <= hop_mm
         };
         if let Some(j) = (0..gates.len().min(MAX)).find(|&j| lost[j] && holds(&gates[j])) {
             lost[j] = false;
             let b = &mut blobs[i];
-            (b.tip_px, b.tip_mm, b.tip_noise_mm) = (px, mm, noise);
+            (b.tip_px, b.tip_mm, b.tip_noise_mm) = (end.px, end.mm, end.noise_mm);
         }
     }
 }
@@ -587,13 +619,30 @@ mod tests {
         rays
     }
 
-    /// The blobs' fingertips after [`take_other_ends`] with the hand's other end at `end`.
-    fn turned(gate: Gate, mut blobs: Vec<Blob>, end: [f32; 2]) -> Vec<[f32; 2]> {
+    /// The blobs' fingertips after [`take_other_ends`] with the hand's other end at `end`,
+    /// the regions grown from `seed_px`.
+    fn turned_from(
+        gate: Gate,
+        mut blobs: Vec<Blob>,
+        end: [f32; 2],
+        seed_px: Option<[f32; 2]>,
+    ) -> Vec<[f32; 2]> {
         let rays = zcam_rays();
         take_other_ends(&[gate], &mut blobs, (&rays, 30.0), |_| {
-            Some((end, [0.0, 0.0, 1240.0], 12.0))
+            Some(OtherEnd {
+                px: end,
+                mm: [0.0, 0.0, 1240.0],
+                noise_mm: 12.0,
+                seed_px,
+            })
         });
         blobs.iter().map(|b| b.tip_px).collect()
+    }
+
+    /// [`turned_from`] with the regions grown from their fingertips' end.
+    fn turned(gate: Gate, blobs: Vec<Blob>, end: [f32; 2]) -> Vec<[f32; 2]> {
+        let seed = blobs.first().map(|b| b.tip_px);
+        turned_from(gate, blobs, end, seed)
     }
 
     #[test]
@@ -619,6 +668,38 @@ mod tests {
         assert_eq!(
             turned(gate, both, hand),
             vec![[141.0, 186.0], [141.0, 125.2]]
+        );
+    }
+
+    #[test]
+    fn a_hand_whose_region_took_in_its_forearm_is_read_where_it_was_grown_from() {
+        // Elbow-in-front, seed 0, frame 14: the hand coming to rest was measured on 336 px;
+        // this frame's region, grown from the hand's nearest sample, took in the forearm
+        // (1182 px) and its fingertip was read at the elbow, 60 px off, inside the gate.
+        // The hand still moves 12 px (38 mm) a frame: not still by `hop_mm`.
+        let mut gate = confirmed_gate([141.0, 114.0], [141.0, 126.0]);
+        gate.last_area_px = 336;
+        let elbow = Blob {
+            area_px: 1182,
+            ..elbow_read_as_the_fingertip()
+        };
+        let hand = [141.0, 127.0];
+        let blobs = vec![elbow];
+        assert_eq!(
+            turned_from(gate, blobs.clone(), hand, Some(hand)),
+            vec![hand]
+        );
+        // Grown from the elbow (far-hover's forearm, its top end the wrist), or about as
+        // large as the track's last region: the fingertip stays.
+        let at_elbow = Some(elbow.tip_px);
+        assert_eq!(
+            turned_from(gate, blobs.clone(), hand, at_elbow),
+            vec![[141.0, 186.0]]
+        );
+        gate.last_area_px = 700;
+        assert_eq!(
+            turned_from(gate, blobs, hand, Some(hand)),
+            vec![[141.0, 186.0]]
         );
     }
 

@@ -805,6 +805,14 @@ impl DepthStep {
             .flatten()
     }
 
+    /// The pixel hand number `n` (its mask value) of the last frame was grown from: its
+    /// nearest sample, or the extremity it was seeded at.
+    pub fn seed(&self, n: u8) -> Option<u32> {
+        self.kept_hands
+            .get((n as usize).checked_sub(1)?)
+            .map(|h| h.1)
+    }
+
     /// The mask value of the hand kept before whose limb hand number `n` of the last frame
     /// is the far end of, if it is one: it met that hand at least `LIMB_END_MM` from its
     /// own seed and went on into it without a step on at least `MIN_CONTINUOUS_CONTACT` of
