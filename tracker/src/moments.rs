@@ -156,6 +156,10 @@ pub struct Blob {
     /// end of (see [`crate::segment::DepthStep::far_end_of`]): at most one of the two is a
     /// hand.
     pub far_end_of: Option<u8>,
+    /// The number ([`Blob::hand`]) of the hand found before that this blob is joined to by
+    /// a forearm's surface (see [`crate::segment::DepthStep::arm_of`]): at most one of the
+    /// two is a hand.
+    pub arm_of: Option<u8>,
     /// The noise the sensor predicts for the fingertip's depth this frame (σ, mm; 0:
     /// unknown): a raw sample's at its amplitude ([`crate::noise`]) through the median.
     pub tip_noise_mm: f32,
@@ -279,6 +283,7 @@ pub fn measure(
         bbox_px: c.bbox,
         hand: c.value,
         far_end_of: None,
+        arm_of: None,
         tip_noise_mm: 0.0,
     }
 }

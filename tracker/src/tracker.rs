@@ -322,6 +322,7 @@ impl Tracker {
             }
             if self.cfg.segmentation == SegmentMethod::DepthStep {
                 b.far_end_of = s.depth_step.far_end_of(c.value);
+                b.arm_of = s.depth_step.arm_of(c.value);
             }
             // Where the median erased the fingertip, it is read again on the raw depth.
             let raw = RawImages {
@@ -415,7 +416,7 @@ impl Tracker {
             .update(&self.cfg, &assignment, (blobs, &cands[..n_cands]), dt);
         self.tracks
             .mark_hidden(&self.cfg, blobs, &cands[..n_cands], &taken);
-        let claimed = tracks::claimed(blobs, &taken);
+        let claimed = tracks::claimed(blobs, &taken, &self.tracks.held());
         let fresh = (0..blobs.len()).filter(|&mi| !claimed[mi]).count();
         let image = [self.width as f32, self.height as f32];
         self.tracks.retire(&self.cfg, image, fresh, &mut sink);

@@ -176,7 +176,9 @@ impl Tracks {
     /// measurement this frame, and so goes (a tentative track that misses a frame was a
     /// fragment). One limb has one hand. Two confirmed tracks both keep theirs: each has
     /// been a hand of its own for frames (two hands crossing, one lying against the other's
-    /// forearm at its depth, can look like one limb for a moment).
+    /// forearm at its depth, can look like one limb for a moment). Two ends joined only by a
+    /// forearm's surface ([`Blob::arm_of`]) are held to it only when a confirmed track holds
+    /// one of them.
     pub fn one_per_limb(&self, assignment: &mut [Option<usize>; MAX], blobs: &[Blob]) {
         let n = self.list.len().min(MAX);
         for a in 0..n {
@@ -185,17 +187,38 @@ impl Tracks {
                     continue;
                 };
                 let ends = |i: usize, j: usize| blobs[i].far_end_of == Some(blobs[j].hand);
-                if !(ends(ia, ib) || ends(ib, ia)) {
-                    continue;
-                }
-                // The list is in id order: of two tentative tracks, the younger `b` yields.
-                match (self.list[a].confirmed, self.list[b].confirmed) {
-                    (true, true) => {}
-                    (false, true) => assignment[a] = None,
-                    _ => assignment[b] = None,
+                let joined = |i: usize, j: usize| blobs[i].arm_of == Some(blobs[j].hand);
+                let confirmed = (self.list[a].confirmed, self.list[b].confirmed);
+                if ends(ia, ib) || ends(ib, ia) {
+                    // The list is in id order: of two tentative tracks, the younger `b` yields.
+                    match confirmed {
+                        (true, true) => {}
+                        (false, true) => assignment[a] = None,
+                        _ => assignment[b] = None,
+                    }
+                } else if joined(ia, ib) || joined(ib, ia) {
+                    // Joined by a forearm only: a confirmed track says which end is the hand;
+                    // two tentative ones both stay until one is (a raised arm's elbow swings
+                    // out in front of the hand for a frame or two: far-user-raise).
+                    match confirmed {
+                        (true, false) => assignment[b] = None,
+                        (false, true) => assignment[a] = None,
+                        _ => {}
+                    }
                 }
             }
         }
+    }
+
+    /// Which blobs the confirmed tracks took this frame (after [`Tracks::update`]).
+    pub fn held(&self) -> [bool; MAX] {
+        let mut held = [false; MAX];
+        for tr in self.list.iter().filter(|t| t.confirmed) {
+            if let Some(mi) = tr.matched.filter(|&mi| mi < MAX) {
+                held[mi] = true;
+            }
+        }
+        held
     }
 
     /// Takes this frame's assignment; returns which blobs were taken.
@@ -402,17 +425,27 @@ impl Tracks {
 /// a track took the far end. One limb has one hand; which end it is, the track that holds
 /// one says (the nearer end changes from frame to frame with depth noise). With no track
 /// on either, a new one starts on the end found first, the nearer.
-pub fn claimed(blobs: &[Blob], taken: &[bool; MAX]) -> [bool; MAX] {
+///
+/// Two ends joined only by a forearm's surface ([`Blob::arm_of`]: a hand held close in
+/// front of the chest, its elbow bent forward below it, the wrist parted off by the band)
+/// are held to one hand only by a confirmed track (`held`, by blob) on one of them: with
+/// none, each may start a track of its own, as two unconnected regions would.
+pub fn claimed(blobs: &[Blob], taken: &[bool; MAX], held: &[bool; MAX]) -> [bool; MAX] {
     let mut claimed = *taken;
-    for (i, b) in blobs.iter().enumerate() {
-        let first = b
-            .far_end_of
-            .and_then(|v| blobs.iter().position(|o| o.hand == v));
-        if let Some(j) = first {
+    let index = |v: Option<u8>| v.and_then(|v| blobs.iter().position(|o| o.hand == v));
+    for (i, b) in blobs.iter().enumerate().take(MAX) {
+        if let Some(j) = index(b.far_end_of) {
             if taken[i] {
                 claimed[j] = true;
             } else {
                 claimed[i] = true;
+            }
+        }
+        if let Some(j) = index(b.arm_of).filter(|&j| j < MAX) {
+            if held[j] {
+                claimed[i] = true;
+            } else if held[i] {
+                claimed[j] = true;
             }
         }
     }
@@ -546,14 +579,23 @@ mod tests {
     #[test]
     fn a_new_track_starts_only_on_the_end_of_a_limb_found_first() {
         let blobs = limb_and_a_hand();
-        assert_eq!(claimed(&blobs, &taken(&[]))[..3], [false, true, false]);
+        assert_eq!(
+            claimed(&blobs, &taken(&[]), &taken(&[]))[..3],
+            [false, true, false]
+        );
     }
 
     #[test]
     fn a_track_on_either_end_of_a_limb_claims_the_other() {
         let blobs = limb_and_a_hand();
-        assert_eq!(claimed(&blobs, &taken(&[0]))[..3], [true, true, false]);
-        assert_eq!(claimed(&blobs, &taken(&[1]))[..3], [true, true, false]);
+        assert_eq!(
+            claimed(&blobs, &taken(&[0]), &taken(&[]))[..3],
+            [true, true, false]
+        );
+        assert_eq!(
+            claimed(&blobs, &taken(&[1]), &taken(&[]))[..3],
+            [true, true, false]
+        );
     }
 
     /// A track whose fingertip was last measured on a region of `area_px` pixels at its
@@ -717,6 +759,9 @@ mod tests {
     #[test]
     fn a_far_end_whose_first_end_is_gone_is_a_hand_of_its_own() {
         let blobs = limb_and_a_hand();
-        assert_eq!(claimed(&blobs[1..], &taken(&[]))[..2], [false, false]);
+        assert_eq!(
+            claimed(&blobs[1..], &taken(&[]), &taken(&[]))[..2],
+            [false, false]
+        );
     }
 }

@@ -138,3 +138,54 @@ fn two_hands_tracked_before_they_meet_keep_both_ids_when_they_look_like_one_limb
     }
     assert!(ids.iter().all(|f| *f == ids[0] && f.len() == 2), "{ids:?}");
 }
+
+/// A body at 1.39 m and, in front of it, one limb 14 rows broad lying across the image:
+/// the hand from its fingertip at column 60 (1.24 m) to column 85 (1.26 m), the wrist
+/// bending back to 1.385 m at column 100, against the body, the forearm coming forward
+/// again to 1.265 m at column 130 and the elbow's end to 1.28 m at column 140 (run 9 of
+/// `sweeps/close-to-body-users.toml` with `runs = 100`: a hand held close in front of the
+/// chest, the elbow bent forward below it). Seen with `elbow`, the arm hanging behind the
+/// body without.
+fn hand_and_elbow(elbow: bool) -> DepthFrame {
+    let mut v = vec![0u16; (W * H) as usize];
+    common::ramp(&mut v, W, (30, 290), (40, H), (1390.0, 1390.0));
+    let rows = (100, 114);
+    common::ramp(&mut v, W, (60, 85), rows, (1240.0, 1260.0));
+    common::ramp(&mut v, W, (85, 100), rows, (1260.0, 1385.0));
+    if elbow {
+        common::ramp(&mut v, W, (100, 130), rows, (1385.0, 1265.0));
+        common::ramp(&mut v, W, (130, 140), rows, (1265.0, 1280.0));
+    }
+    common::mm_frame(W, H, v)
+}
+
+#[test]
+fn a_hand_and_its_elbow_parted_by_the_band_are_joined_by_the_forearm() {
+    let mut t = tracker(1150.0);
+    let blobs = t.detect(&hand_and_elbow(true)).expect("detect").to_vec();
+    assert_eq!(blobs.len(), 2, "{blobs:?}");
+    let (hand, elbow) = (&blobs[0], &blobs[1]);
+    assert!(hand.tip_px[0] < 66.0, "the hand first: {blobs:?}");
+    assert_eq!(elbow.arm_of, Some(hand.hand), "{blobs:?}");
+    assert_eq!(
+        (hand.arm_of, hand.far_end_of, elbow.far_end_of),
+        (None, None, None)
+    );
+}
+
+#[test]
+fn a_tracked_hand_keeps_its_one_track_when_its_elbow_comes_forward() {
+    let mut t = tracker(1150.0);
+    for i in 0..30u64 {
+        let out = t
+            .process(&at_frame(hand_and_elbow(i >= 10), i))
+            .expect("process");
+        let expected = usize::from(i >= 1);
+        assert_eq!(out.hands.len(), expected, "frame {i}: {:?}", out.hands);
+        if let Some(h) = out.hands.first() {
+            assert_eq!(h.id, 1, "frame {i}");
+            let tip = h.measured.expect("measured every frame").tip_px;
+            assert!(tip[0] < 66.0, "frame {i}: the fingertip at {tip:?}");
+        }
+    }
+}

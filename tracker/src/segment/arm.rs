@@ -66,9 +66,9 @@ impl ArmWalk {
         self.queue.reserve(n);
     }
 
-    /// Whether a depth-continuous path no longer than about `reach_mm` (crossing at most
-    /// [`GAP_MM`] of pixels with no depth at a time) leads from a pixel of `region` to a
-    /// pixel whose stamp is in `kept`.
+    /// The stamp (one of `kept`) of the pixel a depth-continuous path no longer than about
+    /// `reach_mm` (crossing at most [`GAP_MM`] of pixels with no depth at a time) leads to
+    /// from a pixel of `region`, the first one found; `None` when there is none.
     #[allow(clippy::too_many_arguments)]
     pub fn reaches(
         &mut self,
@@ -79,7 +79,7 @@ impl ArmWalk {
         kept: &[u32],
         step_mm: f32,
         reach_mm: f32,
-    ) -> bool {
+    ) -> Option<u32> {
         self.visits.begin();
         let (w, h) = (depth.width(), depth.height());
         let d = depth.data();
@@ -105,7 +105,7 @@ impl ArmWalk {
             }
             budget_mm2 -= hop * hop;
             if budget_mm2 < 0.0 {
-                return false;
+                return None;
             }
             for (inside, q) in neighbours4(at.pixel as usize, w, h) {
                 if !inside || self.visits.visited(q) {
@@ -121,7 +121,7 @@ impl ArmWalk {
                         continue;
                     }
                     if kept.contains(&stamps[q]) {
-                        return true;
+                        return Some(stamps[q]);
                     }
                     (d[q] as f32, 0.0)
                 };
@@ -134,7 +134,7 @@ impl ArmWalk {
                 });
             }
         }
-        false
+        None
     }
 }
 
@@ -185,6 +185,7 @@ mod tests {
         let mut a = ArmWalk::default();
         a.prepare(W * H);
         a.reaches(depth, &rays(), candidate, &stamps, &[1], STEP_MM, ARM_MM)
+            .is_some()
     }
 
     /// A hand (80 mm square) at 0.9 m and an elbow at 1.0 m, `gap_mm` apart; with a forearm

@@ -376,6 +376,9 @@ pub struct DepthStep {
     /// Per kept hand (mask value − 1), the mask value of the hand kept before whose limb it
     /// goes on from (see [`DepthStep::far_end_of`]).
     kept_far_end_of: Vec<Option<u8>>,
+    /// Per kept hand, the mask value of the hand kept before that its region is joined to
+    /// by a forearm's surface (see `is_kept_arm`), if any.
+    kept_arm_of: Vec<Option<u8>>,
     /// Whether the region grown last, distal to a kept hand, goes on into it without a step
     /// on most of the contact (that hand's own surface, cut off by its extent).
     grown_continues: bool,
@@ -383,6 +386,9 @@ pub struct DepthStep {
     /// hand's limb (nearer its contact than `DISTAL_MM`): if it is not one, it is that
     /// hand's arm.
     grown_limb_end: bool,
+    /// The mask value of the kept hand the region grown last is joined to by a forearm's
+    /// surface without being behind it (see `is_kept_arm`), if it is.
+    grown_arm_of: Option<u8>,
     /// The region grown last: the stamp of the first kept region it touched, and the
     /// smallest depth of the kept pixels it touched, mm.
     grown_contact: Option<(u32, u16)>,
@@ -458,6 +464,7 @@ impl DepthStep {
         self.kept_wrists.clear();
         self.kept_hands.clear();
         self.kept_far_end_of.clear();
+        self.kept_arm_of.clear();
         self.fragments.clear();
         self.passed_over.clear();
         self.small_fragments.clear();
@@ -470,6 +477,7 @@ impl DepthStep {
         self.kept_wrists.reserve(max_hands);
         self.kept_hands.reserve(max_hands);
         self.kept_far_end_of.reserve(max_hands);
+        self.kept_arm_of.reserve(max_hands);
         self.region.clear();
         self.region.reserve(w * h);
         self.seeds.clear();
@@ -706,7 +714,11 @@ impl DepthStep {
 
     /// Whether the region just grown, seeded at `seed_mm`, is the arm of a hand kept
     /// before: behind it by more than half a band, within an arm's length of it and joined
-    /// to it by the forearm's surface ([`super::arm`]).
+    /// to it by the forearm's surface ([`super::arm`]). A region so joined that is not
+    /// behind it is the other end of that hand's limb, both ends standing out toward the
+    /// camera (an elbow bent forward below a hand held close in front of the chest, the
+    /// wrist between them parted off by the band): it is recorded as joined to it
+    /// ([`DepthStep::arm_of`]), and is judged as any other region.
     fn is_kept_arm(
         &mut self,
         cfg: &DepthStepConfig,
@@ -714,20 +726,29 @@ impl DepthStep {
         rays: &PixelRays,
         seed_mm: [f32; 3],
     ) -> bool {
+        if self.kept.is_empty() {
+            return false;
+        }
         let behind_near = self
             .kept_seeds
             .iter()
             .any(|k| behind_within_arm(seed_mm, *k, cfg.band_mm));
-        behind_near
-            && self.arm.reaches(
-                depth,
-                rays,
-                &self.region,
-                &self.stamp,
-                &self.kept,
-                cfg.step_mm,
-                ARM_MM,
-            )
+        let reached = self.arm.reaches(
+            depth,
+            rays,
+            &self.region,
+            &self.stamp,
+            &self.kept,
+            cfg.step_mm,
+            ARM_MM,
+        );
+        if behind_near {
+            return reached.is_some();
+        }
+        self.grown_arm_of = reached
+            .and_then(|st| self.kept_hands.iter().position(|h| h.0 == st))
+            .map(|j| j as u8 + 1);
+        false
     }
 
     /// Whether the region just grown, seeded at `seed` (pixel, camera-frame mm), which
@@ -790,6 +811,7 @@ impl DepthStep {
         self.kept_wrists.push(None);
         self.kept_hands.push((self.next_stamp, seed));
         self.kept_far_end_of.push(None);
+        self.kept_arm_of.push(None);
         true
     }
 
@@ -811,6 +833,19 @@ impl DepthStep {
         self.kept_hands
             .get((n as usize).checked_sub(1)?)
             .map(|h| h.1)
+    }
+
+    /// The mask value of the hand kept before that hand number `n` of the last frame is
+    /// joined to by a forearm's surface within an arm's length, not being behind it: the
+    /// other end of that hand's limb, or the hand at the other end of it (a hand held close
+    /// in front of the chest with its elbow bent forward below it, the wrist between them
+    /// parted off by the band). Which of the two is the hand, the track that holds one says
+    /// ([`crate::tracks::claimed`]).
+    pub fn arm_of(&self, n: u8) -> Option<u8> {
+        self.kept_arm_of
+            .get((n as usize).checked_sub(1)?)
+            .copied()
+            .flatten()
     }
 
     /// The mask value of the hand kept before whose limb hand number `n` of the last frame
@@ -839,6 +874,7 @@ impl DepthStep {
         let first = self.kept_hands.iter().position(|h| Some(h.0) == touched);
         self.kept_far_end_of
             .push(first.filter(|_| self.grown_continues).map(|j| j as u8 + 1));
+        self.kept_arm_of.push(self.grown_arm_of);
         let data = mask.data_mut();
         for &p in &self.region {
             data[p as usize] = n as u8;
@@ -970,6 +1006,7 @@ impl DepthStep {
         self.grown_one_sided = false;
         self.grown_continues = false;
         self.grown_limb_end = false;
+        self.grown_arm_of = None;
         let mut area = 0.0f32;
         let mm_per_px = rays.mm_per_px(1.0);
         let mm_per_px2 = mm_per_px * mm_per_px;
