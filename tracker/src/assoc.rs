@@ -4,12 +4,13 @@
 //! track when it lies within the track's gate around that prediction: `gate_mm` at the
 //! measurement's depth, widened by `gate_growth_mm_per_s` for every second the track has
 //! gone without a measurement, so a hand lost for a while is found again where it can have
-//! got to since ([`Gate`]). Measurements go first to confirmed tracks, then to tentative
-//! ones ([`associate`]): a fragment that appeared while a hand was hidden never takes the
-//! hand's measurement from its own track. Within each stage the exhaustive least-cost
-//! assignment (at most 8 × 8, so exhaustive is cheap) first matches as many pairs as
-//! possible and then minimises the sum of image distances, so two hands that cross keep
-//! their ids: each is matched to its own prediction, not to the nearest last position.
+//! got to since ([`Gate`]); `still_gate_mm` while a confirmed track's hand is still.
+//! Measurements go first to confirmed tracks, then to tentative ones ([`associate`]): a
+//! fragment that appeared while a hand was hidden never takes the hand's measurement from
+//! its own track. Within each stage the exhaustive least-cost assignment (at most 8 × 8, so
+//! exhaustive is cheap) first matches as many pairs as possible and then minimises the sum
+//! of image distances, so two hands that cross keep their ids: each is matched to its own
+//! prediction, not to the nearest last position.
 /// Most tracks and measurements handled at once.
 pub const MAX: usize = 8;
 
@@ -49,6 +50,10 @@ pub struct Gate {
     pub predicted_px: [f32; 2],
     /// The gate's radius, mm at the measurement's depth.
     pub radius_mm: f32,
+    /// Its radius while the track's hand is still ([`Gate::radius_at`]), mm.
+    pub still_radius_mm: f32,
+    /// The path below which the hand is still, mm (`tip_hop_mm`).
+    pub still_path_mm: f32,
     /// Confirmed tracks are matched before tentative ones.
     pub confirmed: bool,
     /// The area of the region the track's fingertip was last read on, pixels (0: none).
@@ -65,10 +70,19 @@ impl Gate {
         lost_s: f32,
         confirmed: bool,
     ) -> Self {
+        let radius_mm = cfg.gate_mm + cfg.gate_growth_mm_per_s * lost_s;
+        // A tentative track has no velocity yet; a lost one's gate grows.
+        let still_radius_mm = if confirmed && lost_s == 0.0 {
+            radius_mm.min(cfg.still_gate_mm)
+        } else {
+            radius_mm
+        };
         Self {
             last_px,
             predicted_px,
-            radius_mm: cfg.gate_mm + cfg.gate_growth_mm_per_s * lost_s,
+            radius_mm,
+            still_radius_mm,
+            still_path_mm: cfg.tip_hop_mm,
             confirmed,
             last_area_px: 0,
         }
@@ -79,6 +93,16 @@ impl Gate {
     pub fn path_px(&self) -> f32 {
         let (a, b) = (self.last_px, self.predicted_px);
         ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+    }
+
+    /// The gate's radius for a measurement where the image scale is `mm_per_px`, mm:
+    /// `still_radius_mm` when the path is shorter than `still_path_mm` there.
+    pub fn radius_at(&self, mm_per_px: f32) -> f32 {
+        if self.path_px() * mm_per_px < self.still_path_mm {
+            self.still_radius_mm
+        } else {
+            self.radius_mm
+        }
     }
 
     /// Distance from `p` to the gate's path, pixels.
@@ -122,7 +146,7 @@ pub fn associate(gates: &[Gate], candidates: &[Candidate]) -> [Option<usize>; MA
                     continue;
                 }
                 let d = g.distance_px(c.tip_px);
-                if d * c.mm_per_px <= g.radius_mm {
+                if d * c.mm_per_px <= g.radius_at(c.mm_per_px) {
                     cost[ti][mi] = Some(d);
                 }
             }
@@ -242,5 +266,31 @@ mod tests {
         assert_eq!(ran_off.distance_px([0.0, 0.0]), 0.0);
         assert_eq!(ran_off.distance_px([250.0, 30.0]), 30.0);
         assert_eq!(ran_off.distance_px([540.0, 30.0]), 50.0);
+    }
+
+    #[test]
+    fn a_still_hand_s_gate_is_narrower_than_a_moving_one_s() {
+        // Elbow-in-front: the hand at rest, its elbow's end 150 mm below, 1 mm a pixel.
+        let cfg = crate::config::AssocConfig::default();
+        let elbow = [Candidate {
+            tip_px: [0.0, 150.0],
+            mm_per_px: 1.0,
+        }];
+        let gate = |to: f32, lost_s: f32, confirmed: bool| {
+            Gate::new([0.0, 0.0], [0.0, to], &cfg, lost_s, confirmed)
+        };
+        assert!(cfg.still_gate_mm < 150.0 && 150.0 <= cfg.gate_mm);
+        assert_eq!(associate(&[gate(0.0, 0.0, true)], &elbow)[0], None);
+        // Still by less than `tip_hop_mm`: the still gate; the palm's hop stays inside.
+        assert_eq!(associate(&[gate(20.0, 0.0, true)], &elbow)[0], None);
+        let palm = [Candidate {
+            tip_px: [0.0, 100.0],
+            ..elbow[0]
+        }];
+        assert_eq!(associate(&[gate(0.0, 0.0, true)], &palm)[0], Some(0));
+        // Moving, lost for a frame, or tentative (no velocity yet): the whole gate.
+        assert_eq!(associate(&[gate(40.0, 0.0, true)], &elbow)[0], Some(0));
+        assert_eq!(associate(&[gate(0.0, 0.034, true)], &elbow)[0], Some(0));
+        assert_eq!(associate(&[gate(0.0, 0.0, false)], &elbow)[0], Some(0));
     }
 }

@@ -41,6 +41,14 @@ pub struct AssocConfig {
     /// How fast a lost track's gate widens, mm/s: about a hand's peak speed in a quick
     /// reach (1–2 m/s), so the hand is found again wherever it can have moved.
     pub gate_growth_mm_per_s: f32,
+    /// The gate of a confirmed track measured last frame whose hand is still (its filter
+    /// predicts it to move less than `tip_hop_mm` this frame), mm; at most `gate_mm`. A
+    /// hand starting from rest moves little in its first frame (a tap reversing at
+    /// 18 m/s² strays 10 mm from a steady prediction at 30 frames/s), so what lies farther
+    /// than the fingertip reading can hop (onto the palm: a finger's length, 75–90 mm, and
+    /// its noise) is not this hand: the other end of its limb (elbow-in-front: the elbow
+    /// 150 mm below a resting hand took its track in one frame).
+    pub still_gate_mm: f32,
     /// Longest a confirmed track coasts on its prediction without a measurement, s; a hand
     /// seen again within it keeps its id (occlusion, a noisy frame, a fingertip dropping
     /// out). Then `left` is sent, and its id is never used again.
@@ -85,6 +93,7 @@ impl Default for AssocConfig {
         Self {
             gate_mm: 150.0,
             gate_growth_mm_per_s: 2000.0,
+            still_gate_mm: 120.0,
             coast_s: 0.5,
             hidden_coast_s: 2.0,
             confirm_frames: 2,
@@ -381,6 +390,7 @@ impl TrackerConfig {
         positive("tip_band_mm", self.tip_band_mm)?;
         fraction("min_reflectivity", self.min_reflectivity)?;
         positive("association.gate_mm", self.association.gate_mm)?;
+        positive("association.still_gate_mm", self.association.still_gate_mm)?;
         let a = &self.association;
         if !(0.0..=MAX_SETTING).contains(&a.gate_growth_mm_per_s) {
             return Err(TrackerError::Config {

@@ -505,7 +505,9 @@ pub fn take_other_ends(
             && off_mm(g, o.tip_px, o.tip_mm[2]) > hop_mm
     };
     let in_gate = |g: &Gate, o: &Blob| {
-        g.confirmed && off_mm(g, o.tip_px, o.tip_mm[2]) <= g.radius_mm && !grew_off(g, o)
+        let mm_per_px = rays.mm_per_px(o.tip_mm[2].max(1.0));
+        let near = g.distance_px(o.tip_px) * mm_per_px <= g.radius_at(mm_per_px);
+        g.confirmed && near && !grew_off(g, o)
     };
     // The confirmed tracks with no blob's fingertip in their gates (but for one that grew):
     // most frames none, and no other end is looked for.
