@@ -95,10 +95,16 @@ impl Gate {
         ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
     }
 
+    /// Whether the track's hand is still, for a measurement where the image scale is
+    /// `mm_per_px`: its filter predicts it to move less than `still_path_mm` this frame.
+    pub fn is_still(&self, mm_per_px: f32) -> bool {
+        self.path_px() * mm_per_px < self.still_path_mm
+    }
+
     /// The gate's radius for a measurement where the image scale is `mm_per_px`, mm:
-    /// `still_radius_mm` when the path is shorter than `still_path_mm` there.
+    /// `still_radius_mm` while the hand is still ([`Gate::is_still`]).
     pub fn radius_at(&self, mm_per_px: f32) -> f32 {
-        if self.path_px() * mm_per_px < self.still_path_mm {
+        if self.is_still(mm_per_px) {
             self.still_radius_mm
         } else {
             self.radius_mm

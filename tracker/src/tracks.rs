@@ -531,7 +531,7 @@ pub fn take_other_ends(
             .seed_px
             .is_some_and(|s| (s[0] - end.px[0]).hypot(s[1] - end.px[1]) * mm_per_px <= hop_mm);
         let holds = |g: &Gate| {
-            let still = g.path_px() * mm_per_px <= hop_mm;
+            let still = g.is_still(mm_per_px);
             let took_in_arm = grew_off(g, b) && grown_there;
             (still || took_in_arm) && off_mm(g, end.px, end.mm[2]) <= hop_mm
         };
