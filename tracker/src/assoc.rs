@@ -4,7 +4,8 @@
 //! track when it lies within the track's gate around that prediction: `gate_mm` at the
 //! measurement's depth, widened by `gate_growth_mm_per_s` for every second the track has
 //! gone without a measurement, so a hand lost for a while is found again where it can have
-//! got to since ([`Gate`]); `still_gate_mm` while a confirmed track's hand is still.
+//! got to since ([`Gate`]); `still_gate_mm` while a confirmed track's hand is still,
+//! widened by `still_gate_growth_mm_per_s2` as far as a hand from rest can have got.
 //! Measurements go first to confirmed tracks, then to tentative ones ([`associate`]): a
 //! fragment that appeared while a hand was hidden never takes the hand's measurement from
 //! its own track. Within each stage the exhaustive least-cost assignment (at most 8 × 8, so
@@ -50,7 +51,8 @@ pub struct Gate {
     pub predicted_px: [f32; 2],
     /// The gate's radius, mm at the measurement's depth.
     pub radius_mm: f32,
-    /// Its radius while the track's hand is still ([`Gate::radius_at`]), mm.
+    /// Its radius while the track's hand is still ([`Gate::radius_at`]), mm: `still_gate_mm`
+    /// and, while the track is lost, as far again as a hand from rest can have got.
     pub still_radius_mm: f32,
     /// The path below which the hand is still, mm (`tip_hop_mm`).
     pub still_path_mm: f32,
@@ -71,9 +73,10 @@ impl Gate {
         confirmed: bool,
     ) -> Self {
         let radius_mm = cfg.gate_mm + cfg.gate_growth_mm_per_s * lost_s;
-        // A tentative track has no velocity yet; a lost one's gate grows.
-        let still_radius_mm = if confirmed && lost_s == 0.0 {
-            radius_mm.min(cfg.still_gate_mm)
+        // A tentative track has no velocity yet. A lost still hand started from rest.
+        let from_rest_mm = 0.5 * cfg.still_gate_growth_mm_per_s2 * lost_s * lost_s;
+        let still_radius_mm = if confirmed {
+            radius_mm.min(cfg.still_gate_mm + from_rest_mm)
         } else {
             radius_mm
         };
@@ -294,9 +297,22 @@ mod tests {
             ..elbow[0]
         }];
         assert_eq!(associate(&[gate(0.0, 0.0, true)], &palm)[0], Some(0));
-        // Moving, lost for a frame, or tentative (no velocity yet): the whole gate.
+        // Moving, or tentative (no velocity yet): the whole gate.
         assert_eq!(associate(&[gate(40.0, 0.0, true)], &elbow)[0], Some(0));
-        assert_eq!(associate(&[gate(0.0, 0.034, true)], &elbow)[0], Some(0));
         assert_eq!(associate(&[gate(0.0, 0.0, false)], &elbow)[0], Some(0));
+        // Lost, the still gate widens as far as a hand from rest can have got, a·t²/2:
+        // 17 mm in a frame (the elbow stays out), 150 mm in three; never past the moving
+        // gate, which widens at a hand's speed.
+        let frame_s = 1.0 / 30.0;
+        assert_eq!(associate(&[gate(0.0, frame_s, true)], &elbow)[0], None);
+        assert_eq!(
+            associate(&[gate(0.0, 3.0 * frame_s, true)], &elbow)[0],
+            Some(0)
+        );
+        let long = gate(0.0, 0.5, true);
+        let a = cfg.still_gate_growth_mm_per_s2;
+        assert_eq!(long.radius_mm, cfg.gate_mm + cfg.gate_growth_mm_per_s * 0.5);
+        assert!(cfg.still_gate_mm + 0.5 * a * 0.25 > long.radius_mm);
+        assert_eq!(long.still_radius_mm, long.radius_mm);
     }
 }

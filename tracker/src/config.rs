@@ -49,6 +49,12 @@ pub struct AssocConfig {
     /// its noise) is not this hand: the other end of its limb (elbow-in-front: the elbow
     /// 150 mm below a resting hand took its track in one frame).
     pub still_gate_mm: f32,
+    /// How fast a still hand's gate widens while its track is lost, mm/s²: from rest a
+    /// hand can have got only `a·t²/2` away, so the still gate grows by that (30 m/s²,
+    /// above the 18 m/s² of a tap reversing three times a second), never past the moving
+    /// gate. Widened at a hand's speed instead, one lost frame let the elbow 152 mm below
+    /// a resting hand take its track (elbow-in-front).
+    pub still_gate_growth_mm_per_s2: f32,
     /// Longest a confirmed track coasts on its prediction without a measurement, s; a hand
     /// seen again within it keeps its id (occlusion, a noisy frame, a fingertip dropping
     /// out). Then `left` is sent, and its id is never used again.
@@ -94,6 +100,7 @@ impl Default for AssocConfig {
             gate_mm: 150.0,
             gate_growth_mm_per_s: 2000.0,
             still_gate_mm: 120.0,
+            still_gate_growth_mm_per_s2: 30_000.0,
             coast_s: 0.5,
             hidden_coast_s: 2.0,
             confirm_frames: 2,
@@ -397,6 +404,13 @@ impl TrackerConfig {
                 key: "association.gate_growth_mm_per_s",
                 value: a.gate_growth_mm_per_s.to_string(),
                 expected: "0 to 1e6 mm/s",
+            });
+        }
+        if !(0.0..=MAX_SETTING).contains(&a.still_gate_growth_mm_per_s2) {
+            return Err(TrackerError::Config {
+                key: "association.still_gate_growth_mm_per_s2",
+                value: a.still_gate_growth_mm_per_s2.to_string(),
+                expected: "0 to 1e6 mm/s²",
             });
         }
         if !(0.0..=10.0).contains(&a.coast_s) {
