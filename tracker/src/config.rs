@@ -41,19 +41,20 @@ pub struct AssocConfig {
     /// How fast a lost track's gate widens, mm/s: about a hand's peak speed in a quick
     /// reach (1–2 m/s), so the hand is found again wherever it can have moved.
     pub gate_growth_mm_per_s: f32,
-    /// The gate of a confirmed track measured last frame whose hand is still (its filter
-    /// predicts it to move less than `tip_hop_mm` this frame), mm; at most `gate_mm`. A
-    /// hand starting from rest moves little in its first frame (a tap reversing at
-    /// 18 m/s² strays 10 mm from a steady prediction at 30 frames/s), so what lies farther
+    /// The gate of a confirmed track whose hand is still (its filter predicts it to move
+    /// less than `tip_hop_mm` this frame), mm, as measured last frame (lost, it widens by
+    /// `still_gate_growth_mm_per_s2`); at most `gate_mm`. A hand starting from rest moves
+    /// little in its first frame (a tap reversing at 18 m/s² strays 10 mm from a steady
+    /// prediction at 30 frames/s), so what lies farther
     /// than the fingertip reading can hop (onto the palm: a finger's length, 75–90 mm, and
     /// its noise) is not this hand: the other end of its limb (elbow-in-front: the elbow
     /// 150 mm below a resting hand took its track in one frame).
     pub still_gate_mm: f32,
     /// How fast a still hand's gate widens while its track is lost, mm/s²: from rest a
     /// hand can have got only `a·t²/2` away, so the still gate grows by that (30 m/s²,
-    /// above the 18 m/s² of a tap reversing three times a second), never past the moving
-    /// gate. Widened at a hand's speed instead, one lost frame let the elbow 152 mm below
-    /// a resting hand take its track (elbow-in-front).
+    /// above the 18 m/s² at which a 100 mm tap three times a second reverses), never past
+    /// the moving gate. Widened at a hand's speed instead, one lost frame let the elbow
+    /// 152 mm below a resting hand take its track (elbow-in-front).
     pub still_gate_growth_mm_per_s2: f32,
     /// Longest a confirmed track coasts on its prediction without a measurement, s; a hand
     /// seen again within it keeps its id (occlusion, a noisy frame, a fingertip dropping
