@@ -531,3 +531,23 @@ fn a_printed_run_runs_as_the_sweep_ran_it() {
     assert!(!past.status.success());
     assert!(String::from_utf8_lossy(&past.stderr).contains("the sweep has 6 runs"));
 }
+
+/// Every sweep the repository ships loads, and every run's scenario of it is drawn and
+/// validated (what `vts sweep` checks before it runs anything).
+#[test]
+fn every_shipped_sweep_draws_valid_scenarios() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("sweeps/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 5, "{files:?}");
+    for f in &files {
+        let sweep = vts::sweep::Sweep::load(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        sweep
+            .check_runs(0..sweep.runs)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+    }
+}

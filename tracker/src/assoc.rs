@@ -5,7 +5,10 @@
 //! measurement's depth, widened by `gate_growth_mm_per_s` for every second the track has
 //! gone without a measurement, so a hand lost for a while is found again where it can have
 //! got to since ([`Gate`]); `still_gate_mm` while a confirmed track's hand is still,
-//! widened by `still_gate_growth_mm_per_s2` as far as a hand from rest can have got.
+//! widened by `still_gate_growth_mm_per_s2` as far as a hand from rest can have got. The
+//! gate holds along the line of sight as across it, beyond the depth noise
+//! (`depth_gate_sigmas`, [`DepthGate`]); a weak measurement (a hand only where a track
+//! expects it) only within a confirmed track's gate as measured last frame.
 //! Measurements go first to confirmed tracks, then to tentative ones ([`associate`]): a
 //! fragment that appeared while a hand was hidden never takes the hand's measurement from
 //! its own track. Within each stage the exhaustive least-cost assignment (at most 8 × 8, so
@@ -60,6 +63,55 @@ pub struct Gate {
     pub confirmed: bool,
     /// The area of the region the track's fingertip was last read on, pixels (0: none).
     pub last_area_px: u32,
+    /// Where along the line of sight the track's fingertip can be ([`DepthGate`]); `None`:
+    /// anywhere (the image-plane gate alone).
+    pub depth: Option<DepthGate>,
+    /// The gate's radius moving and still as measured last frame, not widened for the time
+    /// lost (`gate_mm`, `still_gate_mm`), mm: what admits a weak candidate.
+    pub unwidened_mm: [f32; 2],
+}
+
+/// The depth part of a track's gate: the fingertip's depth goes from `last_mm` (the last
+/// measurement) to `predicted_mm` (its depth filter's prediction), within `sd_mm` of
+/// either (the filter's uncertainty and the fingertip depth's measured scatter). How far a
+/// measurement's depth lies from that span, less `sigmas` of its own noise and of `sd_mm`,
+/// and how far it lies from the gate's path across the image are one distance in 3D, held
+/// to the gate's radius: a hand moves as far along the line of sight as across it. The
+/// elbow of a hand held beside the shoulder lies 183 mm from a track lost for a frame in the
+/// image, inside its widened gate (217 mm), and 255 mm behind it (beside-shoulder).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepthGate {
+    /// The fingertip's last measured depth, mm.
+    pub last_mm: f32,
+    /// Its predicted depth, mm.
+    pub predicted_mm: f32,
+    /// One standard deviation of the track's depth, mm: its filter's uncertainty (which
+    /// grows while the track is lost) and the fingertip depth's measured scatter.
+    pub sd_mm: f32,
+    /// The scatter alone, mm: the gate as measured last frame, for a weak candidate.
+    pub scatter_mm: f32,
+    /// How many standard deviations of noise a measurement's depth is allowed.
+    pub sigmas: f32,
+}
+
+impl DepthGate {
+    /// How far `z_mm`, with noise `sd_mm`, lies beyond the noise allowed from the span
+    /// the fingertip's depth can be in, mm (0 within it); `unwidened`: with the track's
+    /// depth noise as measured, not grown while lost.
+    pub fn excess_mm(&self, z_mm: f32, sd_mm: f32, unwidened: bool) -> f32 {
+        let (lo, hi) = (
+            self.last_mm.min(self.predicted_mm),
+            self.last_mm.max(self.predicted_mm),
+        );
+        let off = (lo - z_mm).max(z_mm - hi).max(0.0);
+        let track_sd = if unwidened {
+            self.scatter_mm
+        } else {
+            self.sd_mm
+        };
+        let noise = self.sigmas * track_sd.hypot(sd_mm.max(0.0));
+        (off - noise).max(0.0)
+    }
 }
 
 impl Gate {
@@ -73,6 +125,7 @@ impl Gate {
         confirmed: bool,
     ) -> Self {
         let radius_mm = cfg.gate_mm + cfg.gate_growth_mm_per_s * lost_s;
+        let unwidened_mm = [cfg.gate_mm, cfg.still_gate_mm.min(cfg.gate_mm)];
         // A tentative track has no velocity yet. A lost still hand started from rest.
         let from_rest_mm = 0.5 * cfg.still_gate_growth_mm_per_s2 * lost_s * lost_s;
         let still_radius_mm = if confirmed {
@@ -88,7 +141,28 @@ impl Gate {
             still_path_mm: cfg.tip_hop_mm,
             confirmed,
             last_area_px: 0,
+            depth: None,
+            unwidened_mm,
         }
+    }
+
+    /// Whether candidate `c` lies within the gate (across the image and, with a
+    /// [`DepthGate`], along the line of sight; a weak one only in a confirmed track's gate,
+    /// as measured last frame); its cost, the image distance to the gate's path in pixels,
+    /// when it does.
+    pub fn admits(&self, c: &Candidate) -> Option<f32> {
+        if c.weak && !self.confirmed {
+            return None;
+        }
+        let d = self.distance_px(c.tip_px);
+        let radius = match (c.weak, self.is_still(c.mm_per_px)) {
+            (false, _) => self.radius_at(c.mm_per_px),
+            (true, still) => self.unwidened_mm[still as usize],
+        };
+        let along = self
+            .depth
+            .map_or(0.0, |g| g.excess_mm(c.z_mm, c.sd_mm, c.weak));
+        ((d * c.mm_per_px).hypot(along) <= radius).then_some(d)
     }
 
     /// Length of the gate's path, from the last estimate to the prediction, pixels: how far
@@ -136,6 +210,14 @@ pub struct Candidate {
     pub tip_px: [f32; 2],
     /// The image scale at the fingertip's depth, mm per pixel.
     pub mm_per_px: f32,
+    /// The fingertip's depth, mm.
+    pub z_mm: f32,
+    /// The fingertip depth's noise, one standard deviation, mm.
+    pub sd_mm: f32,
+    /// A hand only where a confirmed track expects it ([`crate::moments::Blob::weak`]):
+    /// only a confirmed track's gate as measured last frame admits it, not widened for
+    /// the time lost.
+    pub weak: bool,
 }
 
 /// Matches candidates to gated tracks: confirmed tracks first, then tentative ones with
@@ -154,10 +236,7 @@ pub fn associate(gates: &[Gate], candidates: &[Candidate]) -> [Option<usize>; MA
                 if taken[mi] {
                     continue;
                 }
-                let d = g.distance_px(c.tip_px);
-                if d * c.mm_per_px <= g.radius_at(c.mm_per_px) {
-                    cost[ti][mi] = Some(d);
-                }
+                cost[ti][mi] = g.admits(c);
             }
         }
         let stage = assign(&cost, nt, nm);
@@ -256,6 +335,9 @@ mod tests {
         let at = |x: f32| Candidate {
             tip_px: [x, 0.0],
             mm_per_px: 1.0,
+            z_mm: 1000.0,
+            sd_mm: 0.0,
+            weak: false,
         };
         // The tentative track sits right on the measurement, the confirmed one 100 mm off:
         // the confirmed track still gets it.
@@ -284,6 +366,9 @@ mod tests {
         let elbow = [Candidate {
             tip_px: [0.0, 150.0],
             mm_per_px: 1.0,
+            z_mm: 1000.0,
+            sd_mm: 0.0,
+            weak: false,
         }];
         let gate = |to: f32, lost_s: f32, confirmed: bool| {
             Gate::new([0.0, 0.0], [0.0, to], &cfg, lost_s, confirmed)
@@ -314,5 +399,53 @@ mod tests {
         assert_eq!(long.radius_mm, cfg.gate_mm + cfg.gate_growth_mm_per_s * 0.5);
         assert!(cfg.still_gate_mm + 0.5 * a * 0.25 > long.radius_mm);
         assert_eq!(long.still_radius_mm, long.radius_mm);
+    }
+
+    #[test]
+    fn the_gate_holds_along_the_line_of_sight_and_a_weak_candidate_only_unwidened() {
+        // Beside-shoulder: a hand at 1.3 m lost for a frame, its elbow 183 mm off in the
+        // image and 255 mm behind it; 1 mm a pixel.
+        let cfg = crate::config::AssocConfig::default();
+        let frame_s = 1.0 / 30.0;
+        let mut g = Gate::new([0.0, 0.0], [0.0, 40.0], &cfg, frame_s, true);
+        g.depth = Some(DepthGate {
+            last_mm: 1290.0,
+            predicted_mm: 1291.0,
+            sd_mm: 31.7,
+            scatter_mm: 20.0,
+            sigmas: cfg.depth_gate_sigmas,
+        });
+        let at = |y: f32, z_mm: f32| Candidate {
+            tip_px: [0.0, y],
+            mm_per_px: 1.0,
+            z_mm,
+            sd_mm: 9.6,
+            weak: false,
+        };
+        assert!(g.radius_mm > 183.0, "{g:?}");
+        assert_eq!(g.admits(&at(223.0, 1546.0)), None, "the elbow");
+        assert_eq!(g.admits(&at(223.0, 1300.0)), Some(183.0), "the hand");
+        // Depth noise within 3 σ of the track's and the measurement's is no distance.
+        let depth = g.depth.expect("depth gate");
+        let sigma = 31.7f32.hypot(9.6);
+        assert_eq!(depth.excess_mm(1290.0 - 2.9 * sigma, 9.6, false), 0.0);
+        assert!(depth.excess_mm(1291.0 + 4.0 * sigma, 9.6, false) > 0.0);
+        // Without a depth gate only the image counts.
+        let flat = Gate { depth: None, ..g };
+        assert!(flat.admits(&at(223.0, 1546.0)).is_some());
+        // A weak candidate: only a confirmed track's gate as measured last frame.
+        let weak = |y: f32| Candidate {
+            weak: true,
+            ..at(y, 1300.0)
+        };
+        assert!(cfg.gate_mm < 183.0);
+        assert_eq!(g.admits(&weak(223.0)), None);
+        assert!(g.admits(&weak(40.0 + cfg.gate_mm - 1.0)).is_some());
+        let tentative = Gate {
+            confirmed: false,
+            ..g
+        };
+        assert_eq!(tentative.admits(&weak(40.0)), None);
+        assert!(tentative.admits(&at(40.0, 1300.0)).is_some());
     }
 }

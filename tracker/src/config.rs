@@ -56,6 +56,14 @@ pub struct AssocConfig {
     /// the moving gate. Widened at a hand's speed instead, one lost frame let the elbow
     /// 152 mm below a resting hand take its track (elbow-in-front).
     pub still_gate_growth_mm_per_s2: f32,
+    /// How many standard deviations of depth noise a measurement may lie beyond the depth
+    /// a track's fingertip can have got to: along the line of sight the gate holds the
+    /// same radius as across it ([`crate::assoc::DepthGate`]), widened by this many σ of
+    /// the measurement's noise and of the track's depth (its filter's uncertainty and the
+    /// fingertip depth's measured scatter). 3 σ passes all but 0.3 % of a hand's own
+    /// readings. An elbow 250 mm behind a hand held beside the shoulder, 50 px below it in
+    /// the image, is outside (beside-shoulder).
+    pub depth_gate_sigmas: f32,
     /// Longest a confirmed track coasts on its prediction without a measurement, s; a hand
     /// seen again within it keeps its id (occlusion, a noisy frame, a fingertip dropping
     /// out). Then `left` is sent, and its id is never used again.
@@ -102,6 +110,7 @@ impl Default for AssocConfig {
             gate_growth_mm_per_s: 2000.0,
             still_gate_mm: 120.0,
             still_gate_growth_mm_per_s2: 30_000.0,
+            depth_gate_sigmas: 3.0,
             coast_s: 0.5,
             hidden_coast_s: 2.0,
             confirm_frames: 2,
@@ -412,6 +421,13 @@ impl TrackerConfig {
                 key: "association.still_gate_growth_mm_per_s2",
                 value: a.still_gate_growth_mm_per_s2.to_string(),
                 expected: "0 to 1e6 mm/s²",
+            });
+        }
+        if !(0.0..=100.0).contains(&a.depth_gate_sigmas) {
+            return Err(TrackerError::Config {
+                key: "association.depth_gate_sigmas",
+                value: a.depth_gate_sigmas.to_string(),
+                expected: "0 to 100 standard deviations",
             });
         }
         if !(0.0..=10.0).contains(&a.coast_s) {

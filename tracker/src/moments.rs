@@ -160,6 +160,9 @@ pub struct Blob {
     /// a forearm's surface (see [`crate::segment::DepthStep::arm_of`]): at most one of the
     /// two is a hand.
     pub arm_of: Option<u8>,
+    /// A hand only where a confirmed track expects it (see
+    /// [`crate::segment::DepthStep::weak`]): it starts no track.
+    pub weak: bool,
     /// The noise the sensor predicts for the fingertip's depth this frame (σ, mm; 0:
     /// unknown): a raw sample's at its amplitude ([`crate::noise`]) through the median.
     pub tip_noise_mm: f32,
@@ -284,6 +287,7 @@ pub fn measure(
         hand: c.value,
         far_end_of: None,
         arm_of: None,
+        weak: false,
         tip_noise_mm: 0.0,
     }
 }

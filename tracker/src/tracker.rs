@@ -323,6 +323,7 @@ impl Tracker {
             if self.cfg.segmentation == SegmentMethod::DepthStep {
                 b.far_end_of = s.depth_step.far_end_of(c.value);
                 b.arm_of = s.depth_step.arm_of(c.value);
+                b.weak = s.depth_step.weak(c.value);
             }
             // Where the median erased the fingertip, it is read again on the raw depth.
             let raw = RawImages {
@@ -341,9 +342,13 @@ impl Tracker {
                 self.cfg.median.noise_factor() * s.noise.sigma_at(amplitude, w, b.tip_px);
             s.blobs.push(b);
         }
-        // Keep the largest `max_hands`, then order them left to right for stable output.
-        s.blobs
-            .sort_unstable_by(|a, b| b.area_px.cmp(&a.area_px).then(a.label.cmp(&b.label)));
+        // Keep the largest `max_hands`, weak ones last, then order them left to right for
+        // stable output.
+        s.blobs.sort_unstable_by(|a, b| {
+            (a.weak.cmp(&b.weak))
+                .then(b.area_px.cmp(&a.area_px))
+                .then(a.label.cmp(&b.label))
+        });
         s.blobs.truncate(self.cfg.max_hands.min(MAX));
         Ok(&s.blobs)
     }
@@ -405,6 +410,9 @@ impl Tracker {
         let mut cands = [Candidate {
             tip_px: [0.0; 2],
             mm_per_px: 1.0,
+            z_mm: 0.0,
+            sd_mm: 0.0,
+            weak: false,
         }; MAX];
         let rays = &self.rays;
         let blobs = &self.scratch.blobs;

@@ -18,9 +18,11 @@
 //! other, and a tentative one there gives way: one limb has one hand ([`claimed`],
 //! [`Tracks::one_per_limb`]). A still track that lost its hand where a region's other end
 //! lies, the region's fingertip read far off at its elbow, finds the hand there
-//! ([`take_other_ends`]).
+//! ([`take_other_ends`]). A weak blob ([`Blob::weak`]: a hand only where a track expects
+//! it) starts no track; only a confirmed track whose gate, as measured last frame, holds it
+//! continues on it ([`crate::assoc::Gate::admits`]).
 
-use crate::assoc::{Candidate, Gate, MAX};
+use crate::assoc::{Candidate, DepthGate, Gate, MAX};
 use crate::config::TrackerConfig;
 use crate::events::{EventKind, EventSink, Side};
 use crate::filter::{DepthFilter, PointFilter};
@@ -167,6 +169,13 @@ impl Tracks {
                 tr.confirmed,
             );
             g.last_area_px = tr.tip_offset_area_px;
+            g.depth = Some(DepthGate {
+                last_mm: tr.last_tip_mm[2],
+                predicted_mm: tr.depth.depth_mm(),
+                sd_mm: tr.depth.sd_mm().hypot(tr.depth.noise_mm()),
+                scatter_mm: tr.depth.noise_mm(),
+                sigmas: cfg.association.depth_gate_sigmas,
+            });
         }
         self.list.len().min(MAX)
     }
@@ -434,6 +443,7 @@ pub fn claimed(blobs: &[Blob], taken: &[bool; MAX], held: &[bool; MAX]) -> [bool
     let mut claimed = *taken;
     let index = |v: Option<u8>| v.and_then(|v| blobs.iter().position(|o| o.hand == v));
     for (i, b) in blobs.iter().enumerate().take(MAX) {
+        claimed[i] |= b.weak;
         if let Some(j) = index(b.far_end_of) {
             if taken[i] {
                 claimed[j] = true;
@@ -505,8 +515,7 @@ pub fn take_other_ends(
             && off_mm(g, o.tip_px, o.tip_mm[2]) > hop_mm
     };
     let in_gate = |g: &Gate, o: &Blob| {
-        let mm_per_px = rays.mm_per_px(o.tip_mm[2].max(1.0));
-        let near = g.distance_px(o.tip_px) * mm_per_px <= g.radius_at(mm_per_px);
+        let near = g.admits(&candidate(o, |z| rays.mm_per_px(z))).is_some();
         g.confirmed && near && !grew_off(g, o)
     };
     // The confirmed tracks with no blob's fingertip in their gates (but for one that grew):
@@ -550,12 +559,20 @@ pub fn candidates(
     out: &mut [Candidate; MAX],
 ) -> usize {
     for (c, b) in out.iter_mut().zip(blobs) {
-        *c = Candidate {
-            tip_px: b.tip_px,
-            mm_per_px: mm_per_px(b.tip_mm[2].max(1.0)),
-        };
+        *c = candidate(b, &mm_per_px);
     }
     blobs.len().min(MAX)
+}
+
+/// A blob's fingertip as the association gates it.
+fn candidate(b: &Blob, mm_per_px: impl Fn(f32) -> f32) -> Candidate {
+    Candidate {
+        tip_px: b.tip_px,
+        mm_per_px: mm_per_px(b.tip_mm[2].max(1.0)),
+        z_mm: b.tip_mm[2],
+        sd_mm: b.tip_noise_mm,
+        weak: b.weak,
+    }
 }
 
 #[cfg(test)]
@@ -597,6 +614,16 @@ mod tests {
         assert_eq!(
             claimed(&blobs, &taken(&[1]), &taken(&[]))[..3],
             [true, true, false]
+        );
+    }
+
+    #[test]
+    fn a_weak_blob_starts_no_track() {
+        let mut blobs = limb_and_a_hand();
+        blobs[2].weak = true;
+        assert_eq!(
+            claimed(&blobs, &taken(&[0]), &taken(&[]))[..3],
+            [true, true, true]
         );
     }
 

@@ -189,3 +189,59 @@ fn a_tracked_hand_keeps_its_one_track_when_its_elbow_comes_forward() {
         }
     }
 }
+
+/// A body at 1.5 m on the right and an arm held out to the left with the elbow bent: the
+/// upper arm 18 rows broad from the body's side at column 160 out to the elbow's outer
+/// corner at column 50, at the body's depth, the forearm 16 columns broad up from it to the
+/// wrist at row 66 and the hand up to its fingertip at row 30 (3.8 mm a pixel at 1.5 m:
+/// the forearm 61 mm broad, the hand 137 mm long), its depth rising evenly from the
+/// elbow's to `tip_mm` at the fingertip. At the body's depth, both the fingertip and the
+/// elbow's corner are found as extremities of its surface (elbow-out: a tall user waving
+/// with the elbow held out). Without `elbow` the upper arm is hidden.
+fn arm_out(tip_mm: f32, elbow: bool) -> DepthFrame {
+    let mut v = vec![0u16; (W * H) as usize];
+    common::ramp(&mut v, W, (160, 300), (80, H), (1500.0, 1500.0));
+    if elbow {
+        common::ramp(&mut v, W, (50, 160), (124, 142), (1500.0, 1500.0));
+    }
+    for y in 30..124u32 {
+        let z = tip_mm + (1500.0 - tip_mm) * (y - 30) as f32 / 94.0;
+        let cols = if y < 66 { (48, 68) } else { (50, 66) };
+        common::ramp(&mut v, W, cols, (y, y + 1), (z, z));
+    }
+    common::mm_frame(W, H, v)
+}
+
+#[test]
+fn an_elbow_found_at_an_extremity_is_joined_to_its_hand_by_the_forearm() {
+    let mut t = tracker(1150.0);
+    let blobs = t.detect(&arm_out(1500.0, true)).expect("detect").to_vec();
+    assert_eq!(blobs.len(), 2, "the hand and the elbow's corner: {blobs:?}");
+    let hand = blobs.iter().find(|b| b.tip_px[1] < 42.0).expect("the hand");
+    let elbow = blobs
+        .iter()
+        .find(|b| b.tip_px[1] > 110.0)
+        .expect("the elbow");
+    assert!(
+        elbow.arm_of == Some(hand.hand) || hand.arm_of == Some(elbow.hand),
+        "{blobs:?}"
+    );
+}
+
+#[test]
+fn a_tracked_hand_keeps_its_one_track_when_its_elbow_comes_out_beside_it() {
+    // The hand 60 mm in front of the body, its upper arm hidden, then the elbow held out.
+    let mut t = tracker(1150.0);
+    for i in 0..30u64 {
+        let out = t
+            .process(&at_frame(arm_out(1440.0, i >= 10), i))
+            .expect("process");
+        let expected = usize::from(i >= 2);
+        assert_eq!(out.hands.len(), expected, "frame {i}: {:?}", out.hands);
+        if let Some(h) = out.hands.first() {
+            assert_eq!(h.id, 1, "frame {i}");
+            let tip = h.measured.expect("measured every frame").tip_px;
+            assert!(tip[1] < 42.0, "frame {i}: the fingertip at {tip:?}");
+        }
+    }
+}

@@ -68,7 +68,13 @@
 //! more: no edge on the image's border, at most `max_invalid` of the border on samples
 //! the camera measured nothing at unless a wrist's breadth of it is cut by the band or
 //! the extent (the hand goes on into the forearm), no larger than an open hand, not more than
-//! half a chest depth behind the body, and not within a forearm behind a kept hand.
+//! half a chest depth behind the body, and not within a forearm behind a kept hand. One
+//! joined to a kept hand by the forearm's surface ([`super::arm`]) is that hand's arm when
+//! behind it, and otherwise the other end of its limb ([`DepthStep::arm_of`]): a hand
+//! waving beside the head with its elbow held out finds both ends at extremities
+//! (elbow-out). An extremity nearer the body's middle along the surface than a hand on its
+//! own ([`super::extremity::MIN_REACH_MM`]) that is no such end is kept as a weak hand
+//! ([`DepthStep::weak`]): a hand only where a track expects it.
 //!
 //! A region smaller than a hand but otherwise one, of at least `MIN_FINGERTIP_PX` pixels,
 //! is remembered as a fragment: a later region that meets it across a step toward the
@@ -379,6 +385,11 @@ pub struct DepthStep {
     /// Per kept hand, the mask value of the hand kept before that its region is joined to
     /// by a forearm's surface (see `is_kept_arm`), if any.
     kept_arm_of: Vec<Option<u8>>,
+    /// Per kept hand, whether it is one only where a track expects it (see
+    /// [`DepthStep::weak`]).
+    kept_weak: Vec<bool>,
+    /// Whether the region grown last is kept as a weak hand ([`DepthStep::weak`]).
+    grown_weak: bool,
     /// Whether the region grown last, distal to a kept hand, goes on into it without a step
     /// on most of the contact (that hand's own surface, cut off by its extent).
     grown_continues: bool,
@@ -465,19 +476,23 @@ impl DepthStep {
         self.kept_hands.clear();
         self.kept_far_end_of.clear();
         self.kept_arm_of.clear();
+        self.kept_weak.clear();
         self.fragments.clear();
         self.passed_over.clear();
         self.small_fragments.clear();
         self.small_fragments.reserve(MAX_SMALL_FRAGMENTS);
         // Worst cases, once: a warm tracker never allocates here.
-        self.kept.reserve(attempts_for(max_hands) + max_hands);
+        // As many weak hands again as hands (see `extremity_hands`).
+        let kept_most = 2 * max_hands;
+        self.kept.reserve(attempts_for(max_hands) + kept_most);
         self.fragments.reserve(attempts_for(max_hands) + max_hands);
         self.passed_over.reserve(MAX_PASSED_OVER);
-        self.kept_seeds.reserve(max_hands);
-        self.kept_wrists.reserve(max_hands);
-        self.kept_hands.reserve(max_hands);
-        self.kept_far_end_of.reserve(max_hands);
-        self.kept_arm_of.reserve(max_hands);
+        self.kept_seeds.reserve(kept_most);
+        self.kept_wrists.reserve(kept_most);
+        self.kept_hands.reserve(kept_most);
+        self.kept_far_end_of.reserve(kept_most);
+        self.kept_arm_of.reserve(kept_most);
+        self.kept_weak.reserve(kept_most);
         self.region.clear();
         self.region.reserve(w * h);
         self.seeds.clear();
@@ -646,8 +661,11 @@ impl DepthStep {
         let m = (cfg.edge_margin_px as usize).max(1);
         self.extremities
             .find(depth, rays, cfg.step_mm, m, cfg.max_area_mm2);
+        // Weak hands (see `DepthStep::weak`) do not count toward `max_hands`; at most as
+        // many again are kept.
+        let mut weak = 0;
         for i in 0..self.extremities.seeds.len() {
-            if found as usize >= max_hands {
+            if found as usize - weak >= max_hands || weak >= max_hands {
                 break;
             }
             let seed = self.extremities.seeds[i];
@@ -673,7 +691,13 @@ impl DepthStep {
                 continue;
             }
             let v = self.grow(cfg, depth, raw, rays, seed, cfg.band_mm, cfg.max_cut, true);
-            if v == Verdict::Hand {
+            // Joined to a kept hand by the forearm: that hand's arm when behind it, else the
+            // other end of its limb (`arm_of`). What reaches less far than a hand on its own
+            // and is no such end is a weak hand.
+            if v == Verdict::Hand && !self.is_kept_arm(cfg, depth, rays, sp) {
+                let reaches = self.extremities.reach_mm[i] >= super::extremity::MIN_REACH_MM;
+                self.grown_weak = !reaches && self.grown_arm_of.is_none();
+                weak += self.grown_weak as usize;
                 found += 1;
                 self.keep(sp, found, mask);
             }
@@ -812,6 +836,7 @@ impl DepthStep {
         self.kept_hands.push((self.next_stamp, seed));
         self.kept_far_end_of.push(None);
         self.kept_arm_of.push(None);
+        self.kept_weak.push(false);
         true
     }
 
@@ -864,6 +889,20 @@ impl DepthStep {
             .flatten()
     }
 
+    /// Whether hand number `n` (its mask value) of the last frame is a hand only where a
+    /// track expects it: found at an extremity that reaches less far along the surface than
+    /// a hand on its own ([`super::extremity::MIN_REACH_MM`]) and not joined to a hand kept
+    /// before. A hand whose surface touches the body's elsewhere (waving beside the head)
+    /// looks so, and so does an elbow held out below a hand that was not found. It starts no
+    /// track, and only a confirmed track that predicts it within its gate as measured last
+    /// frame takes it ([`crate::tracks::claimed`], [`crate::assoc::Gate::admits`]).
+    pub fn weak(&self, n: u8) -> bool {
+        self.kept_weak
+            .get((n as usize).wrapping_sub(1))
+            .copied()
+            .unwrap_or(false)
+    }
+
     /// Records the region just grown as hand number `n`, seeded at `seed_mm`.
     fn keep(&mut self, seed_mm: [f32; 3], n: u32, mask: &mut Image<u8>) {
         self.kept.push(self.next_stamp);
@@ -875,6 +914,8 @@ impl DepthStep {
         self.kept_far_end_of
             .push(first.filter(|_| self.grown_continues).map(|j| j as u8 + 1));
         self.kept_arm_of.push(self.grown_arm_of);
+        self.kept_weak.push(self.grown_weak);
+        self.grown_weak = false;
         let data = mask.data_mut();
         for &p in &self.region {
             data[p as usize] = n as u8;

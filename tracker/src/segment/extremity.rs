@@ -12,8 +12,9 @@
 //! 2. In each component, geodesic distances (mm along the surface) from its middle: the
 //!    cell nearest the component's centroid.
 //! 3. Up to [`PER_COMPONENT`] extremities: the farthest cell not yet suppressed and not at
-//!    the image's edge; after each, the cells within [`SUPPRESS_MM`] of it along the
-//!    surface (its own limb) are suppressed.
+//!    the image's edge, on a surface larger than a hand at least [`MIN_JOINED_REACH_MM`]
+//!    from the middle (each with its reach, [`Extremities::reach_mm`]); after each, the
+//!    cells within [`SUPPRESS_MM`] of it along the surface (its own limb) are suppressed.
 //!
 //! The seeds go to the depth-step region growing, whose tests (area, thickness, border)
 //! decide whether a hand is there: the head, a desk corner or a body cut by the image
@@ -36,6 +37,15 @@ pub const SUPPRESS_MM: f32 = 400.0;
 /// than a hand (a hand parted from its arm) need no reach.
 pub const MIN_REACH_MM: f32 = 650.0;
 
+/// Least reach (as [`MIN_REACH_MM`]) of an extremity that is a hand only as the other end
+/// of a limb already found, mm: joined to a hand kept before by the forearm's surface and
+/// not behind it ([`super::depth_step`]). A hand whose surface also touches the body's
+/// elsewhere is nearer the middle along it: on elbow-out a hand waving beside the head
+/// lies 640–652 mm from the middle through the head, its elbow held out 670–675 mm. An
+/// elbow bent below a hand beside the shoulder lies as far (beside-body's users standing
+/// to the right), so what reaches less than `MIN_REACH_MM` is never a hand on its own.
+pub const MIN_JOINED_REACH_MM: f32 = 550.0;
+
 /// Components smaller than this many cells are skipped (noise, fragments).
 const MIN_CELLS: usize = 12;
 
@@ -55,6 +65,9 @@ pub struct Extremities {
     walk: Vec<f32>,
     /// Extremity seeds found (full-resolution pixel indices), farthest first per component.
     pub seeds: Vec<u32>,
+    /// Each seed's reach: its distance along the surface from the component's middle, mm
+    /// (infinite on a surface no larger than a hand, which needs none).
+    pub reach_mm: Vec<f32>,
 }
 
 impl Extremities {
@@ -74,6 +87,8 @@ impl Extremities {
         self.cells.reserve(n);
         self.seeds.clear();
         self.seeds.reserve((n / MIN_CELLS + 1) * PER_COMPONENT);
+        self.reach_mm.clear();
+        self.reach_mm.reserve((n / MIN_CELLS + 1) * PER_COMPONENT);
     }
 
     /// Finds extremity seeds in `depth` (filtered, keyed: 0 is no depth), leaving them in
@@ -90,6 +105,7 @@ impl Extremities {
         let (cw, ch) = (w / 2, h / 2);
         let n = cw * ch;
         self.seeds.clear();
+        self.reach_mm.clear();
         if n == 0 {
             return;
         }
@@ -125,7 +141,7 @@ impl Extremities {
             let reach = if area <= hand_area_mm2 {
                 0.0
             } else {
-                MIN_REACH_MM
+                MIN_JOINED_REACH_MM
             };
             let centre = nearest_to_centroid(cells, cw);
             self.geodesic(centre, label, cw, ch, step, mm_per_cell);
@@ -147,6 +163,11 @@ impl Extremities {
                 let Some(far) = far else { break };
                 let (x, y) = (far as usize % cw, far as usize / cw);
                 self.seeds.push((2 * y * w + 2 * x) as u32);
+                self.reach_mm.push(if reach > 0.0 {
+                    self.geo[far as usize]
+                } else {
+                    f32::INFINITY
+                });
                 self.suppress(far as usize, label, cw, ch, step, mm_per_cell);
             }
         }
