@@ -37,13 +37,15 @@ pub const SUPPRESS_MM: f32 = 400.0;
 /// than a hand (a hand parted from its arm) need no reach.
 pub const MIN_REACH_MM: f32 = 650.0;
 
-/// Least reach (as [`MIN_REACH_MM`]) of an extremity that is a hand only as the other end
-/// of a limb already found, mm: joined to a hand kept before by the forearm's surface and
-/// not behind it ([`super::depth_step`]). A hand whose surface also touches the body's
-/// elsewhere is nearer the middle along it: on elbow-out a hand waving beside the head
-/// lies 640–652 mm from the middle through the head, its elbow held out 670–675 mm. An
-/// elbow bent below a hand beside the shoulder lies as far (beside-body's users standing
-/// to the right), so what reaches less than `MIN_REACH_MM` is never a hand on its own.
+/// Least reach (as [`MIN_REACH_MM`]) of an extremity tried as a hand that does not reach
+/// `MIN_REACH_MM`, mm. It is a hand as the other end of a limb already found (joined to a
+/// hand kept before by the forearm's surface and not behind it), and otherwise a weak hand,
+/// one only where a track expects it ([`super::depth_step::DepthStep::weak`]). A hand whose
+/// surface also touches the body's elsewhere is nearer the middle along it: on elbow-out a
+/// hand waving beside the head lies 575–652 mm from the middle through the head, its elbow
+/// held out 670–694 mm. An elbow bent below a hand beside the shoulder lies as far
+/// (beside-body's users standing to the right), so what reaches less than `MIN_REACH_MM`
+/// is never a hand on its own.
 pub const MIN_JOINED_REACH_MM: f32 = 550.0;
 
 /// Components smaller than this many cells are skipped (noise, fragments).
